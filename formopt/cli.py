@@ -1,0 +1,131 @@
+"""Command-line interface: ``formopt validate | propagate ...``.
+
+Exit codes: 0 success; 1 a run that failed (solver failure, failed truth check);
+2 bad input (malformed problem file, wrong units or values, unknown model): one line on stderr
+naming the field. Result files are written atomically (all or nothing) with ``--out DIR``.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__
+from .constants import ConfigError
+from .io import to_json, write_outputs
+from .models import MODEL_NAMES, get_model
+from .problem import Problem, ProblemError, load_problem
+from .propagate import propagate
+from .verify import trajectory_metrics
+
+EXIT_OK, EXIT_FAIL, EXIT_INPUT = 0, 1, 2
+
+
+class RunFailure(RuntimeError):
+    """A run that did not succeed (e.g. Ipopt failure, failed truth check): exit code 1."""
+
+
+def _model_for(problem: Problem, name: str):
+    if name not in MODEL_NAMES:
+        raise ConfigError(f"--model: unknown model {name!r} (known: {', '.join(MODEL_NAMES)})")
+    return get_model(name, rate=problem.frame_rate) if name == "truth" else get_model(name)
+
+
+def fmt(x: float, spec: str = ".3f") -> str:
+    return "nan" if x is None or not np.isfinite(x) else format(x, spec)
+
+
+def cmd_validate(args) -> int:
+    try:
+        p = load_problem(args.file)
+    except ProblemError as exc:
+        for e in exc.errors:
+            print(f"{args.file}: {e}", file=sys.stderr)
+        return EXIT_INPUT
+    print(f"{args.file}: ok ({p.name}: chief a = {p.chief.a:.3f} km, e = {p.chief.e:.6f}, "
+          f"{len(p.deputies)} deput{'y' if len(p.deputies) == 1 else 'ies'})")
+    return EXIT_OK
+
+
+def run_propagate(problem: Problem, model_name: str, orbits: float, samples: int, method: str = "auto") -> dict:
+    model = _model_for(problem, model_name)
+    deps = []
+    for d in problem.deputies:
+        tr = propagate(model, problem.chief, d.lvlh, orbits, samples, method=method)
+        deps.append({"name": d.name, "traj": tr, "metrics": trajectory_metrics(tr, problem.chief)})
+    return {"problem": problem.name, "model": model.name, "model_description": model.describe(),
+            "orbits": orbits, "samples_per_orbit": samples, "deputies": deps}
+
+
+def cmd_propagate(args) -> int:
+    problem = load_problem(args.file)
+    spec = problem.propagate
+    model = args.model or spec.model
+    orbits = args.orbits if args.orbits is not None else spec.orbits
+    samples = args.samples if args.samples is not None else spec.samples
+    if orbits <= 0:
+        raise ConfigError(f"--orbits: expected > 0, got {orbits}")
+    if samples < 4:
+        raise ConfigError(f"--samples: expected an integer >= 4, got {samples}")
+    res = run_propagate(problem, model, orbits, samples, args.method)
+    tr0 = res["deputies"][0]["traj"]
+    print(f"{problem.name}: model {res['model']} ({res['model_description'].split(' -- ')[1]})")
+    print(f"span {orbits:g} orbits = {tr0.t[-1]:.1f} s, {len(tr0.t)} samples, LVLH rate: {tr0.frame_rate}, method: {tr0.method}")
+    hdr = f"{'deputy':<12} {'x_km':>10} {'y_km':>10} {'z_km':>10} {'drift_m/orb':>12} {'drift@T_m/orb':>14} {'delta_km':>10} {'delta_%':>8}"
+    print(hdr)
+    print("-" * len(hdr))
+    for d in res["deputies"]:
+        m, fin = d["metrics"], d["metrics"]["final_lvlh"]
+        print(f"{d['name']:<12} {fin[0]:>10.4f} {fin[1]:>10.4f} {fin[2]:>10.4f} "
+              f"{fmt(m['along_track_drift_m_per_orbit'], '.2f'):>12} {fmt(m['along_track_drift_m_per_orbit_at_periods'], '.2f'):>14} "
+              f"{fmt(m.get('drift_index_km'), '.4f'):>10} {fmt(m.get('drift_index_pct'), '.3f'):>8}")
+    print("drift_m/orb: slope of the per-orbit mean of y (secular); drift@T: slope of y at whole periods;"
+          " delta: drift index (Sengupta Eq. 50) vs the first orbit repeated")
+    if args.out:
+        doc = {
+            "problem": res["problem"], "model": res["model"], "model_description": res["model_description"],
+            "units": {"t_s": "s", "lvlh": "km, km/s (chief LVLH: x radial, y along-track, z normal)"},
+            "lvlh_frame_rate": tr0.frame_rate, "t_s": tr0.t,
+            "deputies": [{"name": d["name"], "lvlh": d["traj"].lvlh, "metrics": d["metrics"],
+                          **({"f_rad": d["traj"].f} if d["traj"].f is not None else {})} for d in res["deputies"]],
+        }
+        write_outputs(args.out, {"result.json": to_json(doc)})
+        print(f"wrote {Path(args.out) / 'result.json'}")
+    return EXIT_OK
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="formopt", description="Spacecraft formation design and optimization.")
+    ap.add_argument("--version", action="version", version=f"formopt {__version__}")
+    sub = ap.add_subparsers(dest="command", required=True)
+    v = sub.add_parser("validate", help="check a problem file and report every error with its field path")
+    v.add_argument("file")
+    v.set_defaults(func=cmd_validate)
+    p = sub.add_parser("propagate", help="propagate every deputy with a model and print drift metrics")
+    p.add_argument("file")
+    p.add_argument("--model", help=f"one of {', '.join(MODEL_NAMES)} (default: the problem's propagate.model)")
+    p.add_argument("--orbits", type=float, help="span in chief orbits (default: propagate.orbits)")
+    p.add_argument("--samples", type=int, help="samples per chief orbit (default: propagate.samples)")
+    p.add_argument("--method", choices=["auto", "integrate", "analytic"], default="integrate",
+                   help="integrate (cvodes) or the closed form where the model has one")
+    p.add_argument("--out", help="write DIR/result.json")
+    p.set_defaults(func=cmd_propagate)
+    return ap
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except ConfigError as exc:
+        print(f"formopt: error: {exc}", file=sys.stderr)
+        return EXIT_INPUT
+    except RunFailure as exc:
+        print(f"formopt: failed: {exc}", file=sys.stderr)
+        return EXIT_FAIL
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

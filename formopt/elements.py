@@ -1,0 +1,233 @@
+"""Classical orbital elements <-> ECI state, anomalies and Kepler's equation, and the Chief.
+
+All functions are pure and numeric (numpy); units km, km/s, rad. Elements are osculating
+Keplerian elements (a, e, i, raan, argp, f) for 0 <= e < 1. References: Battin (1999) Sec. 4,
+Sengupta et al. Eq. 17 (anomaly relations) and Eq. 37 (Kepler's equation).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+
+from .constants import Body, ConfigError
+
+TWO_PI = 2.0 * np.pi
+
+
+# --------------------------------------------------------------------------- anomalies
+def kepler_E(M: float, e: float, tol: float = 1e-15, maxiter: int = 50) -> float:
+    """Solve Kepler's equation M = E - e sin E for E (Sengupta Eq. 37), 0 <= e < 1.
+
+    Newton-Raphson with a third-order (Halley) step from the starting guess
+    E0 = M + e sin M / (1 - sin(M + e) + sin M) (robust up to e -> 1); converges to machine
+    precision in a few iterations for every M.
+    """
+    if not 0.0 <= e < 1.0:
+        raise ValueError(f"eccentricity must satisfy 0 <= e < 1, got {e}")
+    Mw = np.mod(M, TWO_PI)
+    if e == 0.0:
+        return float(M)
+    E = Mw + e * np.sin(Mw) / (1.0 - np.sin(Mw + e) + np.sin(Mw)) if e > 0.8 else Mw + e * np.sin(Mw)
+    for _ in range(maxiter):
+        f0 = E - e * np.sin(E) - Mw
+        f1 = 1.0 - e * np.cos(E)
+        f2 = e * np.sin(E)
+        dE = -f0 / (f1 - 0.5 * f0 * f2 / f1)
+        E += dE
+        if abs(dE) < tol:
+            break
+    return float(E + (M - Mw))
+
+
+def E_from_f(f: float, e: float) -> float:
+    """Eccentric anomaly from true anomaly (same revolution as f)."""
+    E = 2.0 * np.arctan2(np.sqrt(1.0 - e) * np.sin(f / 2.0), np.sqrt(1.0 + e) * np.cos(f / 2.0))
+    return float(E)
+
+
+def f_from_E(E: float, e: float) -> float:
+    """True anomaly from eccentric anomaly (same revolution as E)."""
+    return float(2.0 * np.arctan2(np.sqrt(1.0 + e) * np.sin(E / 2.0), np.sqrt(1.0 - e) * np.cos(E / 2.0)))
+
+
+def M_from_E(E: float, e: float) -> float:
+    return float(E - e * np.sin(E))
+
+
+def f_from_M(M: float, e: float) -> float:
+    """True anomaly from mean anomaly; continuous in M (adds the whole revolutions back)."""
+    E = kepler_E(M, e)
+    return f_from_E(E, e) + TWO_PI * np.floor((E + np.pi) / TWO_PI)
+
+
+def M_from_f(f: float, e: float) -> float:
+    """Mean anomaly from true anomaly; continuous in f."""
+    k = np.floor((f + np.pi) / TWO_PI)
+    return M_from_E(E_from_f(f - TWO_PI * k, e), e) + TWO_PI * k
+
+
+def time_since_periapsis(f: float, e: float, n: float) -> float:
+    """t - t_p for true anomaly f (continuous, Sengupta Eq. 37)."""
+    return M_from_f(f, e) / n
+
+
+# --------------------------------------------------------------------------- elements
+@dataclass(frozen=True)
+class Elements:
+    """Osculating classical elements; angles in rad, a in km."""
+
+    a: float
+    e: float
+    i: float
+    raan: float
+    argp: float
+    f: float
+
+    @property
+    def p(self) -> float:
+        return self.a * (1.0 - self.e**2)
+
+    @property
+    def u(self) -> float:
+        """Argument of latitude theta = argp + f."""
+        return self.argp + self.f
+
+
+def rotation_eci_to_perifocal(i: float, raan: float, argp: float) -> np.ndarray:
+    """3-1-3 DCM [ON] of Ginn Eq. 3.2 with theta replaced by argp (ECI -> perifocal)."""
+    cO, sO, ci, si, cw, sw = np.cos(raan), np.sin(raan), np.cos(i), np.sin(i), np.cos(argp), np.sin(argp)
+    return np.array(
+        [
+            [cO * cw - sO * sw * ci, sO * cw + cO * sw * ci, sw * si],
+            [-cO * sw - sO * cw * ci, -sO * sw + cO * cw * ci, cw * si],
+            [sO * si, -cO * si, ci],
+        ]
+    )
+
+
+def coe_to_rv(el: Elements, mu: float) -> tuple[np.ndarray, np.ndarray]:
+    """Elements -> ECI position (km) and velocity (km/s)."""
+    if not 0.0 <= el.e < 1.0:
+        raise ValueError(f"eccentricity must satisfy 0 <= e < 1, got {el.e}")
+    p = el.p
+    r = p / (1.0 + el.e * np.cos(el.f))
+    r_pf = np.array([r * np.cos(el.f), r * np.sin(el.f), 0.0])
+    v_pf = np.sqrt(mu / p) * np.array([-np.sin(el.f), el.e + np.cos(el.f), 0.0])
+    Q = rotation_eci_to_perifocal(el.i, el.raan, el.argp).T
+    return Q @ r_pf, Q @ v_pf
+
+
+def rv_to_coe(r: np.ndarray, v: np.ndarray, mu: float) -> Elements:
+    """ECI state -> osculating elements (elliptic). Singular angles are set by convention:
+    e = 0 puts periapsis at the node (argp = 0, f = argument of latitude); i = 0 puts the node
+    on the X axis (raan = 0)."""
+    r = np.asarray(r, float)
+    v = np.asarray(v, float)
+    rn = np.linalg.norm(r)
+    h = np.cross(r, v)
+    hn = np.linalg.norm(h)
+    energy = 0.5 * v @ v - mu / rn
+    if energy >= 0.0:
+        raise ValueError("state is not elliptic (specific energy >= 0)")
+    a = -mu / (2.0 * energy)
+    evec = np.cross(v, h) / mu - r / rn
+    e = float(np.linalg.norm(evec))
+    i = float(np.arccos(np.clip(h[2] / hn, -1.0, 1.0)))
+    nvec = np.array([-h[1], h[0], 0.0])
+    nn = np.linalg.norm(nvec)
+    eps = 1e-11
+    if nn > eps * hn:
+        raan = float(np.arctan2(nvec[1], nvec[0]) % TWO_PI)
+        nhat = nvec / nn
+    else:
+        raan = 0.0
+        nhat = np.array([1.0, 0.0, 0.0])
+    what = np.cross(h / hn, nhat)
+    u = float(np.arctan2(r @ what, r @ nhat))  # argument of latitude
+    if e > eps:
+        argp = float(np.arctan2(evec @ what, evec @ nhat))
+        f = float(np.arctan2(np.cross(evec, r) @ h / hn, evec @ r))
+    else:
+        e, argp, f = 0.0, 0.0, u
+    return Elements(a=a, e=e, i=i, raan=raan % TWO_PI, argp=argp % TWO_PI, f=f % TWO_PI)
+
+
+def orbital_energy(r: np.ndarray, v: np.ndarray, mu: float) -> float:
+    """Keplerian specific energy v^2/2 - mu/r (book Eq. 4.34-4.35)."""
+    return 0.5 * float(np.dot(v, v)) - mu / float(np.linalg.norm(r))
+
+
+def semi_major_axis(r: np.ndarray, v: np.ndarray, mu: float) -> float:
+    """Osculating (two-body) semi-major axis from vis-viva."""
+    return -mu / (2.0 * orbital_energy(r, v, mu))
+
+
+# --------------------------------------------------------------------------- chief
+@dataclass(frozen=True)
+class Chief:
+    """The chief (reference) spacecraft at the problem's epoch.
+
+    Holds the body and the osculating ECI state at epoch; every model derives its parameters
+    from here (mean motion n = sqrt(mu/a^3) of the osculating a, reference radius r_c = a for
+    circular-chief models, eccentricity and true anomaly for Tschauner-Hempel models).
+    """
+
+    body: Body
+    r: np.ndarray
+    v: np.ndarray
+
+    @staticmethod
+    def from_elements(body: Body, el: Elements) -> "Chief":
+        r, v = coe_to_rv(el, body.mu)
+        return Chief(body, r, v)
+
+    @staticmethod
+    def from_eci(body: Body, r, v) -> "Chief":
+        return Chief(body, np.asarray(r, float).copy(), np.asarray(v, float).copy())
+
+    @cached_property
+    def elements(self) -> Elements:
+        return rv_to_coe(self.r, self.v, self.body.mu)
+
+    @property
+    def a(self) -> float:
+        return self.elements.a
+
+    @property
+    def e(self) -> float:
+        return self.elements.e
+
+    @property
+    def n(self) -> float:
+        """Keplerian mean motion of the osculating semi-major axis (rad/s)."""
+        return float(np.sqrt(self.body.mu / self.a**3))
+
+    @property
+    def period(self) -> float:
+        """Osculating Keplerian period at epoch (s): one 'orbit' in every span and metric."""
+        return TWO_PI / self.n
+
+    @property
+    def r_norm(self) -> float:
+        return float(np.linalg.norm(self.r))
+
+    @property
+    def h(self) -> float:
+        return float(np.linalg.norm(np.cross(self.r, self.v)))
+
+    @property
+    def energy(self) -> float:
+        return orbital_energy(self.r, self.v, self.body.mu)
+
+    def validate(self, where: str = "chief") -> None:
+        """Raise ConfigError for an orbit formopt cannot use (e >= 1, perigee below surface)."""
+        if self.energy >= 0:
+            raise ConfigError(f"{where}: orbit is not elliptic (e >= 1)")
+        el = self.elements
+        rp = el.a * (1.0 - el.e)
+        if rp <= self.body.re:
+            raise ConfigError(
+                f"{where}: perigee radius {rp:.3f} km is below the body surface (re = {self.body.re} km)"
+            )

@@ -1,0 +1,114 @@
+"""Metrics of a relative trajectory: drift index, along-track drift, errors, a and energy mismatch.
+
+Every function is pure (numpy). Definitions, stated with each output:
+
+- Drift index (Sengupta Eq. 50): delta(t) = sqrt( (1/t) int_0^t (rho - rho_p)^2 dt ), with
+  rho = |relative position| and rho_p = |nominal|; in km, and in % of the relative-orbit size.
+  The nominal is given by the caller (e.g. the periodic TH solution, Sengupta Eq. 21); by
+  default it is the trajectory's own first orbit repeated (cubic Hermite interpolation in
+  position and velocity), which measures the departure from periodic motion in any model.
+- Along-track drift per chief orbit, two estimators:
+  ``mean_y``: least-squares slope of the per-orbit time mean of y against the orbit index
+  (the secular drift: insensitive to the phase of the periodic motion);
+  ``y_at_periods``: least-squares slope of y sampled at whole periods t = k T.
+- Per-axis maximum error against a reference trajectory.
+- Osculating semi-major-axis difference a_D - a_C and energy mismatch E_D - E_C
+  (Keplerian energies v^2/2 - mu/r, book Eq. 4.36-4.37).
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.interpolate import CubicHermiteSpline
+
+DRIFT_DEFINITIONS = {
+    "mean_y": "least-squares slope of the per-orbit time mean of y vs orbit index (secular drift)",
+    "y_at_periods": "least-squares slope of y sampled at whole chief periods t = kT",
+}
+
+
+def _trapz(y, x):
+    return np.trapezoid(y, x) if hasattr(np, "trapezoid") else np.trapz(y, x)
+
+
+def cumulative_trapz(y: np.ndarray, x: np.ndarray) -> np.ndarray:
+    out = np.zeros_like(np.asarray(y, float))
+    out[1:] = np.cumsum(0.5 * (y[1:] + y[:-1]) * np.diff(x))
+    return out
+
+
+def drift_index(t: np.ndarray, rho: np.ndarray, rho_p: np.ndarray) -> np.ndarray:
+    """delta(t) of Sengupta Eq. 50 (same unit as rho), for position rows (N,3) or norms (N,).
+
+    delta(0) is set to |rho(0) - rho_p(0)| (the limit t -> 0).
+    """
+    rho = np.asarray(rho, float)
+    rho_p = np.asarray(rho_p, float)
+    r = np.linalg.norm(rho, axis=1) if rho.ndim == 2 else rho
+    rp = np.linalg.norm(rho_p, axis=1) if rho_p.ndim == 2 else rho_p
+    d2 = (r - rp) ** 2
+    integ = cumulative_trapz(d2, t)
+    out = np.empty_like(d2)
+    out[0] = np.sqrt(d2[0])
+    out[1:] = np.sqrt(integ[1:] / (t[1:] - t[0]))
+    return out
+
+
+def periodic_reference(t: np.ndarray, lvlh: np.ndarray, period: float) -> np.ndarray:
+    """The first orbit of a trajectory repeated with the chief period: (N, 6) LVLH reference.
+
+    Needs samples covering [0, period]. Cubic Hermite interpolation in (position, velocity);
+    the velocity of the reference is the derivative of the interpolant.
+    """
+    t = np.asarray(t, float) - t[0]
+    first = t <= period * (1 + 1e-12)
+    if t[first][-1] < period * (1 - 1e-9):
+        raise ValueError("periodic_reference needs at least one full orbit of samples")
+    tt = t[first]
+    spline = CubicHermiteSpline(tt, lvlh[first, :3], lvlh[first, 3:], axis=0)
+    tau = np.mod(t, period)
+    tau[np.isclose(tau, period)] = 0.0
+    return np.hstack([spline(tau), spline(tau, 1)])
+
+
+def orbit_boundaries(t: np.ndarray, period: float) -> np.ndarray:
+    """Indices of the samples at whole chief periods (t = kT), for uniform per-orbit grids."""
+    k = (np.asarray(t) - t[0]) / period
+    idx = np.where(np.abs(k - np.round(k)) < 1e-9)[0]
+    return idx
+
+
+def along_track_drift(t: np.ndarray, y: np.ndarray, period: float) -> dict:
+    """Along-track drift per chief orbit in km/orbit, both estimators (see module doc).
+
+    Returns {"mean_y": slope or nan, "y_at_periods": slope or nan, "orbits": whole orbits}.
+    """
+    idx = orbit_boundaries(t, period)
+    out = {"mean_y": float("nan"), "y_at_periods": float("nan"), "orbits": int(max(len(idx) - 1, 0))}
+    if len(idx) >= 2:
+        k = np.arange(len(idx))
+        out["y_at_periods"] = float(np.polyfit(k, y[idx], 1)[0])
+    if len(idx) >= 3:
+        means = np.array([_trapz(y[a : b + 1], t[a : b + 1]) / (t[b] - t[a]) for a, b in zip(idx[:-1], idx[1:])])
+        out["mean_y"] = float(np.polyfit(np.arange(len(means)), means, 1)[0])
+    return out
+
+
+def max_axis_error(lvlh: np.ndarray, ref: np.ndarray) -> np.ndarray:
+    """Per-axis maximum |position error| (km), (3,)."""
+    return np.max(np.abs(np.asarray(lvlh)[:, :3] - np.asarray(ref)[:, :3]), axis=0)
+
+
+def keplerian_energy(X: np.ndarray, mu: float) -> np.ndarray:
+    """v^2/2 - mu/r for rows of ECI states (N, 6)."""
+    X = np.atleast_2d(X)
+    return 0.5 * np.sum(X[:, 3:] ** 2, axis=1) - mu / np.linalg.norm(X[:, :3], axis=1)
+
+
+def energy_mismatch(Xc: np.ndarray, Xd: np.ndarray, mu: float) -> np.ndarray:
+    """E_D - E_C (km^2/s^2), book Eq. 4.36-4.37 (Keplerian energies)."""
+    return keplerian_energy(Xd, mu) - keplerian_energy(Xc, mu)
+
+
+def sma_difference(Xc: np.ndarray, Xd: np.ndarray, mu: float) -> np.ndarray:
+    """Osculating a_D - a_C (km) from vis-viva."""
+    return -mu / (2 * keplerian_energy(Xd, mu)) + mu / (2 * keplerian_energy(Xc, mu))

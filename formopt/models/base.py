@@ -1,0 +1,74 @@
+"""The model interface every relative-dynamics model implements.
+
+A model is declared once as CasADi SX expressions and wrapped in ``casadi.Function`` objects;
+propagation, analytic corrections and every NLP reuse the same function. A model states:
+
+- ``rhs``: ``casadi.Function('rhs', [s, x, u, p], [dx/ds])`` where ``s`` is the independent
+  variable (time t in s from the epoch, or the chief's true anomaly f in rad for the
+  Tschauner-Hempel models), ``x`` the model state, ``u`` a control acceleration in the chief's
+  LVLH frame (km/s^2; for impulses and continuous thrust), ``p`` the numeric parameters;
+- ``state_names`` / ``param_names``: the layouts;
+- ``params(chief)``: the parameter vector for a chief (body constants, chief orbit);
+- ``initial_state(chief, x_lvlh)`` and ``to_lvlh(chief, s, X)``: the map between the model
+  state and the deputy's LVLH state [x, y, z, vx, vy, vz] (km, km/s);
+- ``eci(chief, s, X)``: chief and deputy ECI states where the model has them, else None;
+- optionally ``analytic(chief, x0_lvlh, s)``: a closed-form solution (STM) in LVLH.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable, Optional
+
+import casadi as ca
+import numpy as np
+
+from ..elements import Chief
+
+LVLH_NAMES = ("x", "y", "z", "vx", "vy", "vz")
+
+
+@dataclass
+class Model:
+    name: str
+    title: str
+    independent: str  # "t" (s) or "f" (rad, chief true anomaly)
+    state_names: tuple[str, ...]
+    param_names: tuple[str, ...]
+    rhs: ca.Function
+    params: Callable[[Chief], np.ndarray]
+    initial_state: Callable[[Chief, np.ndarray], np.ndarray]
+    to_lvlh: Callable[[Chief, np.ndarray, np.ndarray], np.ndarray]
+    equations: str
+    assumptions: str
+    eci: Optional[Callable[[Chief, np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]] = None
+    analytic: Optional[Callable[[Chief, np.ndarray, np.ndarray], np.ndarray]] = None
+    has_j2: bool = False
+    keplerian: bool = True
+    circular_chief: bool = True
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def nx(self) -> int:
+        return len(self.state_names)
+
+    @property
+    def np(self) -> int:
+        return len(self.param_names)
+
+    def span(self, chief: Chief, orbits: float) -> tuple[float, float]:
+        """Independent-variable span for ``orbits`` chief periods from the epoch."""
+        if self.independent == "t":
+            return 0.0, orbits * chief.period
+        f0 = chief.elements.f
+        return f0, f0 + 2.0 * np.pi * orbits
+
+    def describe(self) -> str:
+        return f"{self.name}: {self.title} [{self.equations}] -- {self.assumptions}"
+
+
+def sx_states(names: tuple[str, ...]) -> ca.SX:
+    return ca.SX.sym("x", len(names))
+
+
+def make_rhs(name: str, s: ca.SX, x: ca.SX, u: ca.SX, p: ca.SX, dx: ca.SX) -> ca.Function:
+    return ca.Function(f"{name}_rhs", [s, x, u, p], [dx], ["s", "x", "u", "p"], ["dx"])

@@ -1,0 +1,319 @@
+"""YAML design problems -> plain dataclasses, with errors that name the field.
+
+Schema (the keys are a contract: add, don't rename). Units are in the field names.
+
+    name: ginn_example1                 # required, string
+    description: ...                    # optional
+    body: earth_jgm2                    # config name (configs/<name>.yaml) or
+                                        # {mu_km3_s2, re_km, j2}; default earth_jgm2
+    chief:                              # exactly one of eci / elements (osculating, at epoch)
+      eci: {r_km: [3], v_kms: [3]}
+      elements: {a_km, e, i_deg, raan_deg, argp_deg, f_deg}   # or E_deg / M_deg for f_deg
+    deputies:                           # list, >= 1
+      - name: deputy1
+        eci:  {r_km: [3], v_kms: [3]}   # or
+        lvlh: {r_km: [3], v_kms: [3]}   # chief LVLH (x radial, y along-track, z normal)
+    frame_rate: exact                   # LVLH frame rate for ECI <-> LVLH: exact | ginn
+    propagate: {model: truth, orbits: 5, samples: 200}   # samples per chief orbit
+
+Sections read by later stages are kept as plain mappings here (``correct``, ``design``, ``report``)
+and validated by the stage that uses them.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Optional
+
+import numpy as np
+import yaml
+
+from .constants import DEFAULT_BODY, Body, ConfigError, body_from_mapping, load_body
+from .elements import Chief, Elements, f_from_E, f_from_M
+from .frames import RATES, eci_to_lvlh, lvlh_to_eci
+from .models import MODEL_NAMES
+
+TOP_KEYS = {"name", "description", "body", "chief", "deputies", "frame_rate", "propagate", "correct", "design", "report"}
+PROPAGATE_DEFAULTS = {"model": "truth", "orbits": 5.0, "samples": 200}
+
+
+class ProblemError(ConfigError):
+    """One or more problems in a problem file; ``errors`` lists them all, str() gives the first."""
+
+    def __init__(self, errors: list[str]):
+        self.errors = list(errors)
+        msg = self.errors[0] + (f" (and {len(self.errors) - 1} more)" if len(self.errors) > 1 else "")
+        super().__init__(msg)
+
+
+@dataclass
+class Deputy:
+    """A deputy at the epoch: its state in the frame it was given in, and in LVLH."""
+
+    name: str
+    frame: str  # "eci" | "lvlh"
+    r_km: np.ndarray
+    v_kms: np.ndarray
+    lvlh: np.ndarray  # (6,) deputy state in the chief LVLH frame at epoch (km, km/s)
+
+    def eci(self, chief: Chief, rate: str = "exact") -> tuple[np.ndarray, np.ndarray]:
+        if self.frame == "eci":
+            return self.r_km.copy(), self.v_kms.copy()
+        return lvlh_to_eci(chief.r, chief.v, self.lvlh, chief.body, rate)
+
+
+@dataclass
+class PropagateSpec:
+    model: str = "truth"
+    orbits: float = 5.0
+    samples: int = 200  # per chief orbit
+
+
+@dataclass
+class Problem:
+    name: str
+    body: Body
+    chief: Chief
+    deputies: list[Deputy]
+    frame_rate: str = "exact"
+    propagate: PropagateSpec = field(default_factory=PropagateSpec)
+    description: str = ""
+    sections: dict = field(default_factory=dict)  # correct / design / report, raw
+    source: Optional[Path] = None
+    raw: dict = field(default_factory=dict)
+
+    def deputy(self, name: str) -> Deputy:
+        for d in self.deputies:
+            if d.name == name:
+                return d
+        raise KeyError(name)
+
+
+# --------------------------------------------------------------------------- validation helpers
+class _Collector:
+    def __init__(self):
+        self.errors: list[str] = []
+
+    def add(self, path: str, msg: str) -> None:
+        self.errors.append(f"{path}: {msg}")
+
+    def number(self, d: dict, key: str, path: str, *, lo=None, hi=None, lo_open=False, hi_open=False,
+               default=None, required=True) -> Optional[float]:
+        if key not in d:
+            if required and default is None:
+                self.add(f"{path}.{key}", "missing")
+            return default
+        v = d[key]
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            self.add(f"{path}.{key}", f"expected a number, got {v!r}")
+            return None
+        v = float(v)
+        if not np.isfinite(v):
+            self.add(f"{path}.{key}", f"expected a finite number, got {v!r}")
+            return None
+        if lo is not None and (v < lo or (lo_open and v == lo)):
+            self.add(f"{path}.{key}", f"expected {'>' if lo_open else '>='} {lo:g}, got {v:g}")
+            return None
+        if hi is not None and (v > hi or (hi_open and v == hi)):
+            self.add(f"{path}.{key}", f"expected {'<' if hi_open else '<='} {hi:g}, got {v:g}")
+            return None
+        return v
+
+    def vector(self, d: dict, key: str, path: str, n: int = 3) -> Optional[np.ndarray]:
+        if key not in d:
+            self.add(f"{path}.{key}", "missing")
+            return None
+        v = d[key]
+        if not isinstance(v, (list, tuple)):
+            self.add(f"{path}.{key}", f"expected {n} numbers, got {v!r}")
+            return None
+        if len(v) != n:
+            self.add(f"{path}.{key}", f"expected {n} numbers, got {len(v)}")
+            return None
+        if any(isinstance(a, bool) or not isinstance(a, (int, float)) for a in v):
+            self.add(f"{path}.{key}", f"expected {n} numbers, got {v!r}")
+            return None
+        return np.array(v, float)
+
+    def mapping(self, d: Any, path: str) -> Optional[dict]:
+        if not isinstance(d, dict):
+            self.add(path, f"expected a mapping, got {type(d).__name__}")
+            return None
+        return d
+
+    def unknown(self, d: dict, allowed: set, path: str) -> None:
+        for k in d:
+            if k not in allowed:
+                self.add(f"{path}.{k}" if path else str(k), f"unknown field (allowed: {', '.join(sorted(allowed))})")
+
+
+def _state_block(c: _Collector, d: Any, path: str) -> Optional[tuple[np.ndarray, np.ndarray]]:
+    d = c.mapping(d, path)
+    if d is None:
+        return None
+    c.unknown(d, {"r_km", "v_kms"}, path)
+    r = c.vector(d, "r_km", path)
+    v = c.vector(d, "v_kms", path)
+    if r is None or v is None:
+        return None
+    return r, v
+
+
+def _parse_body(c: _Collector, raw: Any) -> Optional[Body]:
+    if raw is None:
+        return load_body(DEFAULT_BODY)
+    try:
+        if isinstance(raw, str):
+            return load_body(raw)
+        return body_from_mapping(raw, "body")
+    except ConfigError as exc:
+        c.errors.append(str(exc))
+        return None
+
+
+def _parse_chief(c: _Collector, raw: Any, body: Optional[Body]) -> Optional[Chief]:
+    d = c.mapping(raw, "chief")
+    if d is None:
+        return None
+    c.unknown(d, {"eci", "elements"}, "chief")
+    if ("eci" in d) == ("elements" in d):
+        c.add("chief", "give exactly one of eci or elements")
+        return None
+    chief = None
+    if "eci" in d:
+        rv = _state_block(c, d["eci"], "chief.eci")
+        if rv is None or body is None:
+            return None
+        chief = Chief.from_eci(body, *rv)
+    else:
+        p = "chief.elements"
+        el = c.mapping(d["elements"], p)
+        if el is None:
+            return None
+        anomalies = [k for k in ("f_deg", "E_deg", "M_deg") if k in el]
+        c.unknown(el, {"a_km", "e", "i_deg", "raan_deg", "argp_deg", "f_deg", "E_deg", "M_deg"}, p)
+        a = c.number(el, "a_km", p, lo=0.0, lo_open=True)
+        e = c.number(el, "e", p, lo=0.0, hi=1.0, hi_open=True)
+        i = c.number(el, "i_deg", p, lo=0.0, hi=180.0)
+        raan = c.number(el, "raan_deg", p, default=0.0, required=False)
+        argp = c.number(el, "argp_deg", p, default=0.0, required=False)
+        if len(anomalies) != 1:
+            c.add(p, "give exactly one anomaly: f_deg, E_deg or M_deg")
+            return None
+        anom = c.number(el, anomalies[0], p)
+        if None in (a, e, i, raan, argp, anom) or body is None:
+            return None
+        ang = np.radians(anom)
+        f = {"f_deg": lambda: ang, "E_deg": lambda: f_from_E(ang, e), "M_deg": lambda: f_from_M(ang, e)}[anomalies[0]]()
+        chief = Chief.from_elements(body, Elements(a, e, np.radians(i), np.radians(raan), np.radians(argp), f))
+    try:
+        chief.validate("chief")
+    except ConfigError as exc:
+        c.errors.append(str(exc))
+        return None
+    return chief
+
+
+def _parse_deputies(c: _Collector, raw: Any, chief: Optional[Chief], rate: str) -> list[Deputy]:
+    if not isinstance(raw, list) or not raw:
+        c.add("deputies", "expected a non-empty list of deputies")
+        return []
+    out: list[Deputy] = []
+    names = set()
+    for k, item in enumerate(raw):
+        p = f"deputies[{k}]"
+        d = c.mapping(item, p)
+        if d is None:
+            continue
+        c.unknown(d, {"name", "eci", "lvlh"}, p)
+        name = d.get("name", f"deputy{k + 1}")
+        if not isinstance(name, str) or not name:
+            c.add(f"{p}.name", f"expected a non-empty string, got {name!r}")
+            continue
+        if name in names:
+            c.add(f"{p}.name", f"duplicate deputy name {name!r}")
+        names.add(name)
+        frames = [f for f in ("eci", "lvlh") if f in d]
+        if len(frames) != 1:
+            c.add(p, "give exactly one of eci or lvlh")
+            continue
+        rv = _state_block(c, d[frames[0]], f"{p}.{frames[0]}")
+        if rv is None or chief is None:
+            continue
+        r, v = rv
+        if frames[0] == "eci":
+            x = eci_to_lvlh(chief.r, chief.v, r, v, chief.body, rate)
+            rd = np.linalg.norm(r)
+        else:
+            x = np.concatenate([r, v])
+            rd = np.linalg.norm(lvlh_to_eci(chief.r, chief.v, x, chief.body, rate)[0])
+        if rd <= chief.body.re:
+            c.add(f"{p}.{frames[0]}.r_km", f"deputy is below the body surface (|r| = {rd:.3f} km)")
+            continue
+        out.append(Deputy(name=name, frame=frames[0], r_km=r, v_kms=v, lvlh=x))
+    return out
+
+
+def _parse_propagate(c: _Collector, raw: Any) -> PropagateSpec:
+    if raw is None:
+        return PropagateSpec()
+    d = c.mapping(raw, "propagate")
+    if d is None:
+        return PropagateSpec()
+    c.unknown(d, {"model", "orbits", "samples"}, "propagate")
+    model = d.get("model", PROPAGATE_DEFAULTS["model"])
+    if model not in MODEL_NAMES:
+        c.add("propagate.model", f"unknown model {model!r} (known: {', '.join(MODEL_NAMES)})")
+        model = "truth"
+    orbits = c.number(d, "orbits", "propagate", lo=0.0, lo_open=True, default=PROPAGATE_DEFAULTS["orbits"], required=False)
+    samples = d.get("samples", PROPAGATE_DEFAULTS["samples"])
+    if isinstance(samples, bool) or not isinstance(samples, int) or samples < 4:
+        c.add("propagate.samples", f"expected an integer >= 4 (samples per orbit), got {samples!r}")
+        samples = PROPAGATE_DEFAULTS["samples"]
+    return PropagateSpec(model=model, orbits=orbits or PROPAGATE_DEFAULTS["orbits"], samples=samples)
+
+
+def problem_from_mapping(raw: Any, source: Optional[Path] = None) -> Problem:
+    """Validate a parsed YAML mapping; raise :class:`ProblemError` listing every error found."""
+    c = _Collector()
+    if not isinstance(raw, dict):
+        raise ProblemError([f"(top level): expected a mapping of problem fields, got {type(raw).__name__}"])
+    c.unknown(raw, TOP_KEYS, "")
+    name = raw.get("name")
+    if not isinstance(name, str) or not name:
+        c.add("name", "missing" if name is None else f"expected a non-empty string, got {name!r}")
+    rate = raw.get("frame_rate", "exact")
+    if rate not in RATES:
+        c.add("frame_rate", f"expected one of {', '.join(RATES)}, got {rate!r}")
+        rate = "exact"
+    body = _parse_body(c, raw.get("body"))
+    chief = _parse_chief(c, raw["chief"], body) if "chief" in raw else None
+    if "chief" not in raw:
+        c.add("chief", "missing")
+    deputies = _parse_deputies(c, raw.get("deputies"), chief, rate)
+    prop = _parse_propagate(c, raw.get("propagate"))
+    for key in ("correct", "design", "report"):
+        if key in raw and not isinstance(raw[key], dict):
+            c.add(key, f"expected a mapping, got {type(raw[key]).__name__}")
+    if c.errors:
+        raise ProblemError(c.errors)
+    return Problem(
+        name=name, body=body, chief=chief, deputies=deputies, frame_rate=rate, propagate=prop,
+        description=str(raw.get("description", "")), sections={k: raw[k] for k in ("correct", "design", "report") if k in raw},
+        source=source, raw=raw,
+    )
+
+
+def load_problem(path: str | Path) -> Problem:
+    """Read and validate a YAML problem file."""
+    path = Path(path)
+    if not path.is_file():
+        raise ProblemError([f"{path}: no such problem file"])
+    try:
+        with open(path) as fh:
+            raw = yaml.safe_load(fh)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        raise ProblemError([f"{path.name}: malformed YAML{where}: {getattr(exc, 'problem', exc)}"]) from None
+    return problem_from_mapping(raw, path)

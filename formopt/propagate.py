@@ -1,0 +1,154 @@
+"""Propagation of any model from a relative initial state; returns a :class:`Trajectory`.
+
+One call: ``propagate(model, chief, x0_lvlh, orbits, samples_per_orbit)``. Time-domain models
+are sampled uniformly in time from the epoch (t = 0) over ``orbits`` chief periods (the
+osculating Keplerian period at epoch); the Tschauner-Hempel models uniformly in the chief's
+true anomaly over ``orbits`` revolutions, with the matching times from Kepler's equation.
+
+Integration uses CasADi's cvodes (Adams, rtol = atol = 1e-12 by default) on the model's own
+``rhs`` Function. Each integrator is built once per (model, number of samples, tolerances) and
+cached: the span enters as a parameter through the time scaling s = s0 + S tau, tau in [0, 1],
+so the same integrator serves every span, chief and deputy. Closed-form solutions (HCW STM,
+Schweighart-Sedwick solution, Yamanaka-Ankersen STM) are evaluated directly with
+``method="analytic"``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional
+
+import casadi as ca
+import numpy as np
+
+from .elements import Chief, M_from_f
+from .frames import lvlh_to_th
+from .models import Model
+
+DEFAULT_RTOL = 1e-12
+DEFAULT_ATOL = 1e-12
+_INTEGRATORS: dict = {}
+
+
+@dataclass
+class Trajectory:
+    """Sampled relative trajectory of one deputy.
+
+    t: (N,) s from the epoch; f: (N,) chief true anomaly (rad) for the TH models, else None;
+    lvlh: (N, 6) deputy LVLH state (km, km/s); state: (N, nx) model state;
+    eci_chief / eci_deputy: (N, 6) ECI states where the model has them (truth, nonlinear);
+    period: the chief's osculating period at epoch (s), the unit of "orbits";
+    frame_rate: how LVLH velocities were formed ("exact" / "ginn" for ECI models, "model" when
+    the model is written in LVLH); method: "cvodes" or "analytic".
+    """
+
+    model: str
+    t: np.ndarray
+    lvlh: np.ndarray
+    state: np.ndarray
+    period: float
+    frame_rate: str
+    method: str
+    f: Optional[np.ndarray] = None
+    eci_chief: Optional[np.ndarray] = None
+    eci_deputy: Optional[np.ndarray] = None
+
+    @property
+    def orbits(self) -> np.ndarray:
+        return self.t / self.period
+
+
+def integrator(model: Model, n_out: int, rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL) -> ca.Function:
+    """Cached cvodes integrator of ``model.rhs`` on tau in [0, 1] with ``n_out`` uniform outputs.
+
+    Call as ``I(x0=X0, p=vertcat(p, u, s0, S))``; ``xf`` holds the states at tau_k = k/(n_out-1),
+    k = 1..n_out-1.
+    """
+    key = (id(model), n_out, rtol, atol)
+    if key in _INTEGRATORS:
+        return _INTEGRATORS[key]
+    x = ca.SX.sym("x", model.nx)
+    p = ca.SX.sym("p", model.np)
+    u = ca.SX.sym("u", 3)
+    s0 = ca.SX.sym("s0")
+    S = ca.SX.sym("S")
+    tau = ca.SX.sym("tau")
+    ode = S * model.rhs(s0 + S * tau, x, u, p)
+    dae = {"x": x, "p": ca.vertcat(p, u, s0, S), "t": tau, "ode": ode}
+    grid = np.linspace(0.0, 1.0, n_out)[1:]
+    opts = {
+        "abstol": atol,
+        "reltol": rtol,
+        "linear_multistep_method": "adams",
+        "max_num_steps": 200000,
+    }
+    fn = ca.integrator(f"I_{model.name}_{n_out}", "cvodes", dae, 0.0, list(grid), opts)
+    _INTEGRATORS[key] = fn
+    return fn
+
+
+def integrate(model: Model, chief: Chief, X0, s0: float, s1: float, n_out: int, u=None,
+              rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL) -> np.ndarray:
+    """Model states (n_out, nx) at n_out uniform samples of [s0, s1] (inclusive)."""
+    fn = integrator(model, n_out, rtol, atol)
+    uu = np.zeros(3) if u is None else np.asarray(u, float)
+    pp = np.concatenate([model.params(chief), uu, [s0, s1 - s0]])
+    res = fn(x0=np.asarray(X0, float), p=pp)
+    xf = np.array(res["xf"]).T
+    return np.vstack([np.asarray(X0, float)[None, :], xf])
+
+
+def sample_grid(model: Model, chief: Chief, orbits: float, samples_per_orbit: int) -> tuple[np.ndarray, np.ndarray | None, int]:
+    """(t, f or None, n) for ``orbits`` chief periods at ``samples_per_orbit`` per orbit."""
+    if orbits <= 0:
+        raise ValueError(f"orbits must be > 0, got {orbits}")
+    if samples_per_orbit < 4:
+        raise ValueError(f"samples_per_orbit must be >= 4, got {samples_per_orbit}")
+    n = int(round(orbits * samples_per_orbit)) + 1
+    s0, s1 = model.span(chief, orbits)
+    s = np.linspace(s0, s1, n)
+    if model.independent == "t":
+        return s, None, n
+    el = chief.elements
+    M0 = M_from_f(el.f, el.e)
+    t = np.array([(M_from_f(fk, el.e) - M0) / chief.n for fk in s])
+    return t, s, n
+
+
+def propagate(model: Model, chief: Chief, x0_lvlh, orbits: float = 1.0, samples_per_orbit: int = 200,
+              method: str = "integrate", u=None, rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL) -> Trajectory:
+    """Propagate ``model`` from the deputy's LVLH state at epoch over ``orbits`` chief periods.
+
+    method: "integrate" (cvodes on the CasADi model), "analytic" (closed form; hcw, ss, th),
+    or "auto" (analytic where the model has one and u is None, else integrate).
+    u: constant LVLH control acceleration (km/s^2) over the span, or None.
+    """
+    x0 = np.asarray(x0_lvlh, float)
+    if x0.shape != (6,):
+        raise ValueError(f"x0_lvlh must have 6 components, got shape {x0.shape}")
+    t, f, n = sample_grid(model, chief, orbits, samples_per_orbit)
+    s = t if f is None else f
+    if method == "auto":
+        method = "analytic" if (model.analytic is not None and u is None) else "integrate"
+    if method == "analytic":
+        if model.analytic is None:
+            raise ValueError(f"model {model.name!r} has no closed-form solution")
+        lvlh = np.asarray(model.analytic(chief, x0, s))
+        if model.independent == "f":
+            el = chief.elements
+            X = lvlh_to_th(lvlh, s, el.e, chief.n, model.extra["rho0"])
+        else:
+            X = lvlh
+        used = "analytic"
+    elif method == "integrate":
+        X0 = model.initial_state(chief, x0)
+        X = integrate(model, chief, X0, s[0], s[-1], n, u, rtol, atol)
+        lvlh = model.to_lvlh(chief, s, X)
+        used = "cvodes"
+    else:
+        raise ValueError(f"method must be integrate, analytic or auto, got {method!r}")
+    eci_c = eci_d = None
+    if model.eci is not None and used == "cvodes":
+        eci_c, eci_d = model.eci(chief, s, X)
+    rate = model.extra.get("rate", "model")
+    return Trajectory(model=model.name, t=t, lvlh=lvlh, state=X, period=chief.period, frame_rate=rate,
+                      method=used, f=f, eci_chief=eci_c, eci_deputy=eci_d)

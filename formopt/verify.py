@@ -1,0 +1,76 @@
+"""Verification of a design: metrics of a trajectory, and re-propagation in the truth model.
+
+``trajectory_metrics`` turns a :class:`~formopt.propagate.Trajectory` into the plain dict every
+command reports (and writes to result.json); ``verify_in_truth`` propagates a deputy's LVLH
+initial state in ``truth`` and returns its metrics.
+"""
+from __future__ import annotations
+
+from typing import Optional
+
+import numpy as np
+
+from .elements import Chief
+from .frames import lvlh_to_eci
+from .metrics import (DRIFT_DEFINITIONS, along_track_drift, drift_index, energy_mismatch, periodic_reference,
+                      sma_difference)
+from .models import get_model
+from .propagate import Trajectory, propagate
+
+REFERENCE_DEFAULT = "the trajectory's own first orbit, repeated"
+
+
+def epoch_mismatch(chief: Chief, x0_lvlh, rate: str = "exact") -> dict:
+    """a_D - a_C (m) and E_D - E_C (km^2/s^2) of the deputy's initial state (osculating, two-body)."""
+    rd, vd = lvlh_to_eci(chief.r, chief.v, x0_lvlh, chief.body, rate)
+    Xc = np.concatenate([chief.r, chief.v])[None]
+    Xd = np.concatenate([rd, vd])[None]
+    mu = chief.body.mu
+    return {
+        "sma_difference_m": float(sma_difference(Xc, Xd, mu)[0] * 1e3),
+        "energy_mismatch_km2_s2": float(energy_mismatch(Xc, Xd, mu)[0]),
+    }
+
+
+def trajectory_metrics(traj: Trajectory, chief: Chief, size_km: Optional[float] = None,
+                       reference: Optional[np.ndarray] = None, reference_name: str = REFERENCE_DEFAULT) -> dict:
+    """Drift per orbit (both estimators), drift index (km, %), final state, a and energy mismatch."""
+    y = traj.lvlh[:, 1]
+    drift = along_track_drift(traj.t, y, traj.period)
+    out: dict = {
+        "along_track_drift_m_per_orbit": _m(drift["mean_y"]),
+        "along_track_drift_m_per_orbit_at_periods": _m(drift["y_at_periods"]),
+        "drift_definitions": dict(DRIFT_DEFINITIONS, primary="mean_y"),
+        "whole_orbits": drift["orbits"],
+        "final_lvlh": traj.lvlh[-1].tolist(),
+        "lvlh_frame_rate": traj.frame_rate,
+    }
+    try:
+        ref = periodic_reference(traj.t, traj.lvlh, traj.period) if reference is None else np.asarray(reference)
+    except ValueError:
+        ref = None
+    if ref is not None:
+        delta = drift_index(traj.t, traj.lvlh[:, :3], ref[:, :3])
+        size = float(size_km) if size_km else float(np.max(np.linalg.norm(ref[:, :3], axis=1)))
+        out.update({
+            "drift_index_km": float(delta[-1]),
+            "drift_index_pct": float(100.0 * delta[-1] / size) if size > 0 else float("nan"),
+            "drift_index_reference": reference_name,
+            "relative_orbit_size_km": size,
+        })
+    out.update(epoch_mismatch(chief, traj.lvlh[0], traj.frame_rate if traj.frame_rate in ("exact", "ginn") else "exact"))
+    if traj.eci_chief is not None:
+        da = sma_difference(traj.eci_chief, traj.eci_deputy, chief.body.mu) * 1e3
+        out["sma_difference_m_range"] = [float(da.min()), float(da.max())]
+    return out
+
+
+def verify_in_truth(chief: Chief, x0_lvlh, orbits: float, samples_per_orbit: int = 100, rate: str = "exact",
+                    size_km: Optional[float] = None) -> tuple[Trajectory, dict]:
+    """Propagate an LVLH initial state in ``truth`` and return (trajectory, metrics)."""
+    traj = propagate(get_model("truth", rate=rate), chief, x0_lvlh, orbits, samples_per_orbit)
+    return traj, trajectory_metrics(traj, chief, size_km)
+
+
+def _m(km: float) -> float:
+    return float(km * 1e3) if np.isfinite(km) else float("nan")
