@@ -5,7 +5,8 @@ are sampled uniformly in time from the epoch (t = 0) over ``orbits`` chief perio
 osculating Keplerian period at epoch); the Tschauner-Hempel models uniformly in the chief's
 true anomaly over ``orbits`` revolutions, with the matching times from Kepler's equation.
 
-Integration uses CasADi's cvodes (Adams, rtol = atol = 1e-12 by default) on the model's own
+Integration uses CasADi's cvodes (Adams, rtol = atol = 1e-13 by default: 0.2 mm over 5 orbits for the
+thesis case in truth, measured against a converged RK4 chain; 1e-12 gives 1.2 mm) on the model's own
 ``rhs`` Function. Each integrator is built once per (model, number of samples, tolerances) and
 cached: the span enters as a parameter through the time scaling s = s0 + S tau, tau in [0, 1],
 so the same integrator serves every span, chief and deputy. Closed-form solutions (HCW STM,
@@ -24,8 +25,8 @@ from .elements import Chief, M_from_f
 from .frames import lvlh_to_th
 from .models import Model
 
-DEFAULT_RTOL = 1e-12
-DEFAULT_ATOL = 1e-12
+DEFAULT_RTOL = 1e-13
+DEFAULT_ATOL = 1e-13
 _INTEGRATORS: dict = {}
 
 

@@ -1,0 +1,1 @@
+"""Transcription of the models into NLPs, and the design problems solved with Ipopt."""
