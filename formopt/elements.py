@@ -17,39 +17,52 @@ TWO_PI = 2.0 * np.pi
 
 
 # --------------------------------------------------------------------------- anomalies
-def kepler_E(M: float, e: float, tol: float = 1e-15, maxiter: int = 50) -> float:
+def kepler_E(M: float, e: float, tol: float = 1e-15, maxiter: int = 60) -> float:
     """Solve Kepler's equation M = E - e sin E for E (Sengupta Eq. 37), 0 <= e < 1.
 
-    Newton-Raphson with a third-order (Halley) step from the starting guess
-    E0 = M + e sin M / (1 - sin(M + e) + sin M) (robust up to e -> 1); converges to machine
-    precision in a few iterations for every M.
+    Works on M reduced to (-pi, pi] and adds the whole revolutions back, so E is continuous in M.
+    Newton-Raphson from Danby's start E0 = M + 0.85 e sign(sin M), safeguarded by a bracket
+    [-pi, pi] (bisection whenever a Newton step leaves it): converges for every M and e < 1.
     """
     if not 0.0 <= e < 1.0:
         raise ValueError(f"eccentricity must satisfy 0 <= e < 1, got {e}")
-    Mw = np.mod(M, TWO_PI)
+    k = np.round(M / TWO_PI)
+    Mw = M - TWO_PI * k
     if e == 0.0:
         return float(M)
-    E = Mw + e * np.sin(Mw) / (1.0 - np.sin(Mw + e) + np.sin(Mw)) if e > 0.8 else Mw + e * np.sin(Mw)
+    lo, hi = -np.pi, np.pi
+    E = Mw + 0.85 * e * np.sign(np.sin(Mw)) if Mw != 0.0 else 0.0
     for _ in range(maxiter):
-        f0 = E - e * np.sin(E) - Mw
-        f1 = 1.0 - e * np.cos(E)
-        f2 = e * np.sin(E)
-        dE = -f0 / (f1 - 0.5 * f0 * f2 / f1)
-        E += dE
-        if abs(dE) < tol:
+        g = E - e * np.sin(E) - Mw
+        if g > 0:
+            hi = min(hi, E)
+        else:
+            lo = max(lo, E)
+        dE = -g / (1.0 - e * np.cos(E))
+        En = E + dE
+        if not lo <= En <= hi:
+            En = 0.5 * (lo + hi)
+        if abs(En - E) < tol * max(1.0, abs(E)):
+            E = En
             break
-    return float(E + (M - Mw))
+        E = En
+    return float(E + TWO_PI * k)
 
 
 def E_from_f(f: float, e: float) -> float:
-    """Eccentric anomaly from true anomaly (same revolution as f)."""
-    E = 2.0 * np.arctan2(np.sqrt(1.0 - e) * np.sin(f / 2.0), np.sqrt(1.0 + e) * np.cos(f / 2.0))
-    return float(E)
+    """Eccentric anomaly from true anomaly, continuous in f (whole revolutions carried over)."""
+    k = np.round(f / TWO_PI)
+    fw = f - TWO_PI * k
+    E = 2.0 * np.arctan2(np.sqrt(1.0 - e) * np.sin(fw / 2.0), np.sqrt(1.0 + e) * np.cos(fw / 2.0))
+    return float(E + TWO_PI * k)
 
 
 def f_from_E(E: float, e: float) -> float:
-    """True anomaly from eccentric anomaly (same revolution as E)."""
-    return float(2.0 * np.arctan2(np.sqrt(1.0 + e) * np.sin(E / 2.0), np.sqrt(1.0 - e) * np.cos(E / 2.0)))
+    """True anomaly from eccentric anomaly, continuous in E."""
+    k = np.round(E / TWO_PI)
+    Ew = E - TWO_PI * k
+    f = 2.0 * np.arctan2(np.sqrt(1.0 + e) * np.sin(Ew / 2.0), np.sqrt(1.0 - e) * np.cos(Ew / 2.0))
+    return float(f + TWO_PI * k)
 
 
 def M_from_E(E: float, e: float) -> float:
@@ -57,15 +70,13 @@ def M_from_E(E: float, e: float) -> float:
 
 
 def f_from_M(M: float, e: float) -> float:
-    """True anomaly from mean anomaly; continuous in M (adds the whole revolutions back)."""
-    E = kepler_E(M, e)
-    return f_from_E(E, e) + TWO_PI * np.floor((E + np.pi) / TWO_PI)
+    """True anomaly from mean anomaly; continuous in M."""
+    return f_from_E(kepler_E(M, e), e)
 
 
 def M_from_f(f: float, e: float) -> float:
     """Mean anomaly from true anomaly; continuous in f."""
-    k = np.floor((f + np.pi) / TWO_PI)
-    return M_from_E(E_from_f(f - TWO_PI * k, e), e) + TWO_PI * k
+    return M_from_E(E_from_f(f, e), e)
 
 
 def time_since_periapsis(f: float, e: float, n: float) -> float:
@@ -224,7 +235,7 @@ class Chief:
     def validate(self, where: str = "chief") -> None:
         """Raise ConfigError for an orbit formopt cannot use (e >= 1, perigee below surface)."""
         if self.energy >= 0:
-            raise ConfigError(f"{where}: orbit is not elliptic (e >= 1)")
+            raise ConfigError(f"{where}: orbit is not elliptic (e >= 1: speed at or above escape)")
         el = self.elements
         rp = el.a * (1.0 - el.e)
         if rp <= self.body.re:

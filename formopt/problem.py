@@ -207,7 +207,7 @@ def _parse_chief(c: _Collector, raw: Any, body: Optional[Body]) -> Optional[Chie
         f = {"f_deg": lambda: ang, "E_deg": lambda: f_from_E(ang, e), "M_deg": lambda: f_from_M(ang, e)}[anomalies[0]]()
         chief = Chief.from_elements(body, Elements(a, e, np.radians(i), np.radians(raan), np.radians(argp), f))
     try:
-        chief.validate("chief")
+        chief.validate("chief.eci" if "eci" in d else "chief.elements")
     except ConfigError as exc:
         c.errors.append(str(exc))
         return None

@@ -21,7 +21,7 @@ from typing import Optional
 import casadi as ca
 import numpy as np
 
-from .elements import Chief, M_from_f
+from .elements import Chief, M_from_f, f_from_M
 from .frames import lvlh_to_th
 from .models import Model
 
@@ -58,15 +58,23 @@ class Trajectory:
         return self.t / self.period
 
 
-def integrator(model: Model, n_out: int, rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL) -> ca.Function:
-    """Cached cvodes integrator of ``model.rhs`` on tau in [0, 1] with ``n_out`` uniform outputs.
+def integrator(model: Model, n_out, rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL) -> ca.Function:
+    """Cached cvodes integrator of ``model.rhs`` on tau in [0, 1].
 
-    Call as ``I(x0=X0, p=vertcat(p, u, s0, S))``; ``xf`` holds the states at tau_k = k/(n_out-1),
-    k = 1..n_out-1.
+    ``n_out``: number of uniform outputs (tau_k = k/(n_out-1)), or an increasing array of tau
+    values in [0, 1] starting at 0. Call as ``I(x0=X0, p=vertcat(p, u, s0, S))``; ``xf`` holds
+    the states at every output but the first.
     """
-    key = (id(model), n_out, rtol, atol)
+    if np.isscalar(n_out):
+        grid = np.linspace(0.0, 1.0, int(n_out))
+        key = (id(model), int(n_out), rtol, atol)
+    else:
+        grid = np.asarray(n_out, float)
+        key = (id(model), grid.tobytes(), rtol, atol)
     if key in _INTEGRATORS:
         return _INTEGRATORS[key]
+    if len(_INTEGRATORS) > 256:
+        _INTEGRATORS.pop(next(iter(_INTEGRATORS)))
     x = ca.SX.sym("x", model.nx)
     p = ca.SX.sym("p", model.np)
     u = ca.SX.sym("u", 3)
@@ -75,21 +83,22 @@ def integrator(model: Model, n_out: int, rtol: float = DEFAULT_RTOL, atol: float
     tau = ca.SX.sym("tau")
     ode = S * model.rhs(s0 + S * tau, x, u, p)
     dae = {"x": x, "p": ca.vertcat(p, u, s0, S), "t": tau, "ode": ode}
-    grid = np.linspace(0.0, 1.0, n_out)[1:]
+    grid = grid[1:]
     opts = {
         "abstol": atol,
         "reltol": rtol,
         "linear_multistep_method": "adams",
         "max_num_steps": 200000,
     }
-    fn = ca.integrator(f"I_{model.name}_{n_out}", "cvodes", dae, 0.0, list(grid), opts)
+    fn = ca.integrator(f"I_{model.name}_{len(grid) + 1}", "cvodes", dae, 0.0, list(grid), opts)
     _INTEGRATORS[key] = fn
     return fn
 
 
-def integrate(model: Model, chief: Chief, X0, s0: float, s1: float, n_out: int, u=None,
+def integrate(model: Model, chief: Chief, X0, s0: float, s1: float, n_out, u=None,
               rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL) -> np.ndarray:
-    """Model states (n_out, nx) at n_out uniform samples of [s0, s1] (inclusive)."""
+    """Model states (n_out, nx) at n_out uniform samples of [s0, s1] (inclusive), or at the
+    samples s0 + (s1 - s0) tau for an array ``n_out`` of tau values (0 first)."""
     fn = integrator(model, n_out, rtol, atol)
     uu = np.zeros(3) if u is None else np.asarray(u, float)
     pp = np.concatenate([model.params(chief), uu, [s0, s1 - s0]])
@@ -115,19 +124,39 @@ def sample_grid(model: Model, chief: Chief, orbits: float, samples_per_orbit: in
     return t, s, n
 
 
+def times_grid(model: Model, chief: Chief, t_s) -> tuple[np.ndarray, np.ndarray | None]:
+    """(t, f or None) for given times from the epoch (s); f from Kepler's equation for TH models."""
+    t = np.asarray(t_s, float)
+    if t.ndim != 1 or len(t) < 2 or t[0] != 0.0 or np.any(np.diff(t) <= 0):
+        raise ValueError("t_s must be an increasing array starting at 0 with at least 2 entries")
+    if model.independent == "t":
+        return t, None
+    el = chief.elements
+    M0 = M_from_f(el.f, el.e)
+    return t, np.array([f_from_M(M0 + chief.n * tk, el.e) for tk in t])
+
+
 def propagate(model: Model, chief: Chief, x0_lvlh, orbits: float = 1.0, samples_per_orbit: int = 200,
-              method: str = "integrate", u=None, rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL) -> Trajectory:
+              method: str = "integrate", u=None, rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL,
+              t_s=None) -> Trajectory:
     """Propagate ``model`` from the deputy's LVLH state at epoch over ``orbits`` chief periods.
 
     method: "integrate" (cvodes on the CasADi model), "analytic" (closed form; hcw, ss, th),
     or "auto" (analytic where the model has one and u is None, else integrate).
     u: constant LVLH control acceleration (km/s^2) over the span, or None.
+    t_s: optional explicit sample times (s from the epoch, increasing, starting at 0) instead of
+    the uniform grid of ``orbits`` x ``samples_per_orbit``.
     """
     x0 = np.asarray(x0_lvlh, float)
     if x0.shape != (6,):
         raise ValueError(f"x0_lvlh must have 6 components, got shape {x0.shape}")
-    t, f, n = sample_grid(model, chief, orbits, samples_per_orbit)
-    s = t if f is None else f
+    if t_s is None:
+        t, f, n = sample_grid(model, chief, orbits, samples_per_orbit)
+        s = t if f is None else f
+    else:
+        t, f = times_grid(model, chief, t_s)
+        s = t if f is None else f
+        n = (s - s[0]) / (s[-1] - s[0])
     if method == "auto":
         method = "analytic" if (model.analytic is not None and u is None) else "integrate"
     if method == "analytic":

@@ -1,0 +1,8 @@
+# expect: body.mu_km3_s2
+name: x
+body: {mu_km3_s2: -1.0, re_km: 6378.137, j2: 0.001}
+chief:
+  elements: {a_km: 7078.0, e: 0.001, i_deg: 98.2, raan_deg: 0, argp_deg: 0, f_deg: 0}
+deputies:
+  - name: d1
+    lvlh: {r_km: [0.5, 0.0, 1.0], v_kms: [0.0, -0.001, 0.0]}
