@@ -18,6 +18,7 @@ from .io import to_json, write_outputs
 from .models import MODEL_NAMES, get_model
 from .problem import Problem, ProblemError, load_problem
 from .propagate import propagate
+from .metrics import max_axis_error
 from .verify import trajectory_metrics
 
 EXIT_OK, EXIT_FAIL, EXIT_INPUT = 0, 1, 2
@@ -49,12 +50,24 @@ def cmd_validate(args) -> int:
     return EXIT_OK
 
 
-def run_propagate(problem: Problem, model_name: str, orbits: float, samples: int, method: str = "auto") -> dict:
+def run_propagate(problem: Problem, model_name: str, orbits: float, samples: int, method: str = "auto",
+                  reference: str | None = None) -> dict:
+    """Propagate every deputy; with ``reference`` (a model name) also the per-axis max error of
+    ``model`` against ``reference`` at the same instants (e.g. --model truth --reference hcw:
+    the thesis' "model errors from truth" figures)."""
     model = _model_for(problem, model_name)
+    ref_model = _model_for(problem, reference) if reference else None
     deps = []
     for d in problem.deputies:
         tr = propagate(model, problem.chief, d.lvlh, orbits, samples, method=method)
-        deps.append({"name": d.name, "traj": tr, "metrics": trajectory_metrics(tr, problem.chief)})
+        metrics = trajectory_metrics(tr, problem.chief)
+        entry = {"name": d.name, "traj": tr, "metrics": metrics}
+        if ref_model is not None:
+            rt = propagate(ref_model, problem.chief, d.lvlh, t_s=tr.t, method="auto")
+            metrics["reference_model"] = ref_model.name
+            metrics["max_error_vs_reference_km"] = max_axis_error(tr.lvlh, rt.lvlh).tolist()
+            entry["reference_traj"] = rt
+        deps.append(entry)
     return {"problem": problem.name, "model": model.name, "model_description": model.describe(),
             "orbits": orbits, "samples_per_orbit": samples, "deputies": deps}
 
@@ -69,7 +82,7 @@ def cmd_propagate(args) -> int:
         raise ConfigError(f"--orbits: expected > 0, got {orbits}")
     if samples < 4:
         raise ConfigError(f"--samples: expected an integer >= 4, got {samples}")
-    res = run_propagate(problem, model, orbits, samples, args.method)
+    res = run_propagate(problem, model, orbits, samples, args.method, args.reference)
     tr0 = res["deputies"][0]["traj"]
     print(f"{problem.name}: model {res['model']} ({res['model_description'].split(' -- ')[1]})")
     print(f"span {orbits:g} orbits = {tr0.t[-1]:.1f} s, {len(tr0.t)} samples, LVLH rate: {tr0.frame_rate}, method: {tr0.method}")
@@ -83,6 +96,10 @@ def cmd_propagate(args) -> int:
               f"{fmt(m.get('drift_index_km'), '.4f'):>10} {fmt(m.get('drift_index_pct'), '.3f'):>8}")
     print("drift_m/orb: slope of the per-orbit mean of y (secular); drift@T: slope of y at whole periods;"
           " delta: drift index (Sengupta Eq. 50) vs the first orbit repeated")
+    if args.reference:
+        for d in res["deputies"]:
+            ex, ey, ez = d["metrics"]["max_error_vs_reference_km"]
+            print(f"{d['name']}: max |{res['model']} - {args.reference}| per axis: x {ex:.4f} km, y {ey:.4f} km, z {ez:.4f} km")
     if args.out:
         doc = {
             "problem": res["problem"], "model": res["model"], "model_description": res["model_description"],
@@ -110,6 +127,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--samples", type=int, help="samples per chief orbit (default: propagate.samples)")
     p.add_argument("--method", choices=["auto", "integrate", "analytic"], default="integrate",
                    help="integrate (cvodes) or the closed form where the model has one")
+    p.add_argument("--reference", help="a second model: report the per-axis max error against it")
     p.add_argument("--out", help="write DIR/result.json")
     p.set_defaults(func=cmd_propagate)
     return ap

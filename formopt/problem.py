@@ -10,9 +10,14 @@ Schema (the keys are a contract: add, don't rename). Units are in the field name
       eci: {r_km: [3], v_kms: [3]}
       elements: {a_km, e, i_deg, raan_deg, argp_deg, f_deg}   # or E_deg / M_deg for f_deg
     deputies:                           # list, >= 1
-      - name: deputy1
-        eci:  {r_km: [3], v_kms: [3]}   # or
+      - name: deputy1                   # exactly one of:
+        eci:  {r_km: [3], v_kms: [3]}
         lvlh: {r_km: [3], v_kms: [3]}   # chief LVLH (x radial, y along-track, z normal)
+        hcw_geometry: {A_km, alpha_deg, B_km, beta_deg, x_off_km: 0, y_off_km: 0}  # Ginn Eq. 4.15 at t = 0
+        projected_circular: {rho_km, alpha_deg}     # B = 2A, beta = alpha, A = rho/2 (Ginn Example 3)
+        general_circular: {rho_km, alpha_deg}       # A = rho/2, B = sqrt(3) rho/2
+        th_geometry: {rho0_km, rho1, rho2, rho3, alpha_deg, beta_deg}  # Sengupta Eq. 21 at the chief's f
+        th_state: {rho0_km, state: [6]}             # nondimensional TH state (Sengupta Eq. 10-11)
     frame_rate: exact                   # LVLH frame rate for ECI <-> LVLH: exact | ginn
     propagate: {model: truth, orbits: 5, samples: 200}   # samples per chief orbit
 
@@ -51,7 +56,7 @@ class Deputy:
     """A deputy at the epoch: its state in the frame it was given in, and in LVLH."""
 
     name: str
-    frame: str  # "eci" | "lvlh"
+    frame: str  # how it was given: one of DEPUTY_FORMS (r_km, v_kms: ECI for "eci", else LVLH)
     r_km: np.ndarray
     v_kms: np.ndarray
     lvlh: np.ndarray  # (6,) deputy state in the chief LVLH frame at epoch (km, km/s)
@@ -159,6 +164,53 @@ def _state_block(c: _Collector, d: Any, path: str) -> Optional[tuple[np.ndarray,
     return r, v
 
 
+DEPUTY_FORMS = ("eci", "lvlh", "hcw_geometry", "projected_circular", "general_circular", "th_geometry", "th_state")
+
+
+def _geometry_block(c: _Collector, form: str, d: Any, path: str, chief: Optional[Chief]):
+    """Deputy given by relative-orbit geometry -> LVLH (r, v) at the epoch."""
+    from .corrections.hcw import HCWGeometry, general_circular, hcw_ics, projected_circular
+    from .corrections.th import th_periodic_state
+    from .frames import th_to_lvlh
+
+    d = c.mapping(d, path)
+    if d is None or chief is None:
+        return None
+    n = chief.n
+    if form == "hcw_geometry":
+        c.unknown(d, {"A_km", "alpha_deg", "B_km", "beta_deg", "x_off_km", "y_off_km"}, path)
+        vals = [c.number(d, k, path, lo=0.0 if k.endswith("_km") and k[0] in "AB" else None)
+                for k in ("A_km", "alpha_deg", "B_km", "beta_deg")]
+        xo = c.number(d, "x_off_km", path, default=0.0, required=False)
+        yo = c.number(d, "y_off_km", path, default=0.0, required=False)
+        if None in vals or xo is None or yo is None:
+            return None
+        x = hcw_ics(HCWGeometry(vals[0], np.radians(vals[1]), vals[2], np.radians(vals[3]), xo, yo), n)
+    elif form in ("projected_circular", "general_circular"):
+        c.unknown(d, {"rho_km", "alpha_deg"}, path)
+        rho = c.number(d, "rho_km", path, lo=0.0)
+        al = c.number(d, "alpha_deg", path, default=0.0, required=False)
+        if rho is None or al is None:
+            return None
+        x = (projected_circular if form == "projected_circular" else general_circular)(rho, np.radians(al), n)
+    else:
+        el = chief.elements
+        keys = {"rho0_km", "rho1", "rho2", "rho3", "alpha_deg", "beta_deg"} if form == "th_geometry" else {"rho0_km", "state"}
+        c.unknown(d, keys, path)
+        rho0 = c.number(d, "rho0_km", path, lo=0.0, lo_open=True)
+        if form == "th_geometry":
+            vals = [c.number(d, k, path, default=0.0, required=False) for k in ("rho1", "rho2", "rho3", "alpha_deg", "beta_deg")]
+            if rho0 is None or None in vals:
+                return None
+            s_th = th_periodic_state((vals[0], vals[1], vals[2], np.radians(vals[3]), np.radians(vals[4])), el.f, el.e)
+        else:
+            s_th = c.vector(d, "state", path, 6)
+            if rho0 is None or s_th is None:
+                return None
+        x = th_to_lvlh(s_th, el.f, el.e, chief.n, rho0)
+    return x[:3], x[3:]
+
+
 def _parse_body(c: _Collector, raw: Any) -> Optional[Body]:
     if raw is None:
         return load_body(DEFAULT_BODY)
@@ -225,7 +277,7 @@ def _parse_deputies(c: _Collector, raw: Any, chief: Optional[Chief], rate: str) 
         d = c.mapping(item, p)
         if d is None:
             continue
-        c.unknown(d, {"name", "eci", "lvlh"}, p)
+        c.unknown(d, {"name"} | set(DEPUTY_FORMS), p)
         name = d.get("name", f"deputy{k + 1}")
         if not isinstance(name, str) or not name:
             c.add(f"{p}.name", f"expected a non-empty string, got {name!r}")
@@ -233,17 +285,24 @@ def _parse_deputies(c: _Collector, raw: Any, chief: Optional[Chief], rate: str) 
         if name in names:
             c.add(f"{p}.name", f"duplicate deputy name {name!r}")
         names.add(name)
-        frames = [f for f in ("eci", "lvlh") if f in d]
+        frames = [f for f in DEPUTY_FORMS if f in d]
         if len(frames) != 1:
-            c.add(p, "give exactly one of eci or lvlh")
+            c.add(p, f"give exactly one of {', '.join(DEPUTY_FORMS)}")
             continue
-        rv = _state_block(c, d[frames[0]], f"{p}.{frames[0]}")
+        if frames[0] in ("eci", "lvlh"):
+            rv = _state_block(c, d[frames[0]], f"{p}.{frames[0]}")
+        else:
+            rv = _geometry_block(c, frames[0], d[frames[0]], f"{p}.{frames[0]}", chief)
         if rv is None or chief is None:
             continue
         r, v = rv
         if frames[0] == "eci":
             x = eci_to_lvlh(chief.r, chief.v, r, v, chief.body, rate)
             rd = np.linalg.norm(r)
+        elif frames[0] != "lvlh":
+            x = np.concatenate([r, v])
+            rd = np.linalg.norm(lvlh_to_eci(chief.r, chief.v, x, chief.body, rate)[0])
+            r, v = x[:3], x[3:]
         else:
             x = np.concatenate([r, v])
             rd = np.linalg.norm(lvlh_to_eci(chief.r, chief.v, x, chief.body, rate)[0])
