@@ -113,6 +113,84 @@ def cmd_propagate(args) -> int:
     return EXIT_OK
 
 
+def _coast(problem: Problem, x0, orbits: float):
+    """Coast chief and deputy in truth for ``orbits``; return (chief at t_i, deputy LVLH at t_i)."""
+    from .elements import Chief
+
+    if orbits <= 0:
+        return problem.chief, np.asarray(x0, float)
+    tr = propagate(get_model("truth", rate=problem.frame_rate), problem.chief, x0, orbits, 400)
+    return Chief.from_eci(problem.body, tr.eci_chief[-1, :3], tr.eci_chief[-1, 3:]), tr.lvlh[-1]
+
+
+def _verify_pair(chief, before, after, model_name: str, orbits: float, rate: str) -> dict:
+    out = {}
+    for name in ("truth", model_name):
+        model = get_model("truth", rate=rate) if name == "truth" else get_model(name)
+        res = {}
+        for label, x in (("after", after), ("before", before)):
+            tr = propagate(model, chief, x, orbits, 100)
+            m = trajectory_metrics(tr, chief)
+            res[label] = {k: m[k] for k in ("along_track_drift_m_per_orbit", "along_track_drift_m_per_orbit_at_periods",
+                                            "drift_index_km", "drift_index_pct", "sma_difference_m") if k in m}
+        out[name] = dict(res["after"], before=res["before"])
+        if name == model_name:
+            break
+    return out
+
+
+def cmd_correct(args) -> int:
+    from .corrections import DERIVED_FOR, CorrectionError, apply
+
+    problem = load_problem(args.file)
+    if args.verify_orbits is not None and args.verify_orbits <= 0:
+        raise ConfigError(f"--verify-orbits: expected > 0, got {args.verify_orbits}")
+    if args.at_orbits < 0:
+        raise ConfigError(f"--at-orbits: expected >= 0, got {args.at_orbits}")
+    if args.solve_for and args.method != "energy":
+        raise ConfigError("--solve-for: only with --method energy")
+    deps = []
+    for d in problem.deputies:
+        chief, x = _coast(problem, d.lvlh, args.at_orbits)
+        try:
+            c = apply(args.method, chief, x, solve_for=args.solve_for, mean_orbit_term=args.mean_orbit_term, rho0=d.rho0_km)
+        except CorrectionError as exc:
+            raise ConfigError(f"deputies[{d.name}]: {exc}") from None
+        entry = {"name": d.name, "before": c.before, "after": c.after, "dv_kms": c.dv_kms, "predicted": c.predicted}
+        if args.verify_orbits:
+            entry["verify"] = _verify_pair(chief, c.before, c.after, DERIVED_FOR[args.method], args.verify_orbits, problem.frame_rate)
+        deps.append(entry)
+    model = DERIVED_FOR[args.method]
+    print(f"{problem.name}: method {args.method} ({c.equations}); derived for model '{model}'"
+          + (f"; applied after {args.at_orbits:g} orbits of coasting in truth" if args.at_orbits else ""))
+    for e in deps:
+        print(f"{e['name']}:")
+        print("  before  " + " ".join(f"{v: .9e}" for v in e["before"]))
+        print("  after   " + " ".join(f"{v: .9e}" for v in e["after"]))
+        dv = np.asarray(e["dv_kms"])
+        print(f"  dv      {dv[0]: .9e} {dv[1]: .9e} {dv[2]: .9e} km/s  |dv| = {np.linalg.norm(dv) * 1e3:.6f} m/s = {np.linalg.norm(dv):.8g} km/s")
+        p = e["predicted"]
+        if "roots" in p:
+            print(f"  real roots of energy matching for {p['solve_for']}: " + ", ".join(f"{r:.10g}" for r in p["roots"]))
+        for k in ("hcw_drift_before_m_per_orbit", "ss_drift_before_m_per_orbit", "periodicity_residual_before",
+                  "energy_mismatch_before", "energy_mismatch_after", "Delta", "eps"):
+            if k in p:
+                print(f"  {k} = {p[k]:.6g}")
+        if "verify" in e:
+            print(f"  verify over {args.verify_orbits:g} orbits  {'model':<10} {'state':<7} {'drift_m/orb':>12} {'drift@T_m/orb':>14} {'delta_%':>9}")
+            for mname, m in e["verify"].items():
+                for label, mm in (("before", m["before"]), ("after", m)):
+                    print(f"  {'':<26}{mname:<10} {label:<7} {fmt(mm['along_track_drift_m_per_orbit'], '.3f'):>12} "
+                          f"{fmt(mm['along_track_drift_m_per_orbit_at_periods'], '.3f'):>14} {fmt(mm.get('drift_index_pct'), '.3f'):>9}")
+    if args.out:
+        doc = {"method": args.method, "equations": c.equations, "model_derived_for": model, "problem": problem.name,
+               "units": "LVLH km, km/s at the problem's epoch (or after --at-orbits of coasting)",
+               "at_orbits": args.at_orbits, "lvlh_frame_rate": problem.frame_rate, "deputies": deps}
+        write_outputs(args.out, {"result.json": to_json(doc)})
+        print(f"wrote {Path(args.out) / 'result.json'}")
+    return EXIT_OK
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="formopt", description="Spacecraft formation design and optimization.")
     ap.add_argument("--version", action="version", version=f"formopt {__version__}")
@@ -130,6 +208,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--reference", help="a second model: report the per-axis max error against it")
     p.add_argument("--out", help="write DIR/result.json")
     p.set_defaults(func=cmd_propagate)
+    c = sub.add_parser("correct", help="apply an analytical initial-condition correction to every deputy")
+    c.add_argument("file")
+    c.add_argument("--method", required=True, choices=["hcw", "vaddi", "ss", "ss2", "th", "sengupta", "energy"])
+    c.add_argument("--verify-orbits", type=float, help="propagate before/after in truth and in the method's model")
+    c.add_argument("--solve-for", choices=["x", "y", "z", "vx", "vy", "vz"],
+                   help="energy: solve the matching condition for this component (all real roots)")
+    c.add_argument("--at-orbits", type=float, default=0.0, help="coast this many orbits in truth before correcting")
+    c.add_argument("--mean-orbit-term", action="store_true", help="ss: include Example 5's mean-orbit J2 term")
+    c.add_argument("--out", help="write DIR/result.json")
+    c.set_defaults(func=cmd_correct)
     return ap
 
 

@@ -60,6 +60,7 @@ class Deputy:
     r_km: np.ndarray
     v_kms: np.ndarray
     lvlh: np.ndarray  # (6,) deputy state in the chief LVLH frame at epoch (km, km/s)
+    rho0_km: Optional[float] = None  # TH scale when given by th_geometry / th_state (Sengupta Eq. 9-10)
 
     def eci(self, chief: Chief, rate: str = "exact") -> tuple[np.ndarray, np.ndarray]:
         if self.frame == "eci":
@@ -309,7 +310,8 @@ def _parse_deputies(c: _Collector, raw: Any, chief: Optional[Chief], rate: str) 
         if rd <= chief.body.re:
             c.add(f"{p}.{frames[0]}.r_km", f"deputy is below the body surface (|r| = {rd:.3f} km)")
             continue
-        out.append(Deputy(name=name, frame=frames[0], r_km=r, v_kms=v, lvlh=x))
+        rho0 = d[frames[0]].get("rho0_km") if frames[0].startswith("th_") else None
+        out.append(Deputy(name=name, frame=frames[0], r_km=r, v_kms=v, lvlh=x, rho0_km=rho0))
     return out
 
 
