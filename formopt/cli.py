@@ -1,31 +1,59 @@
-"""Command-line interface: ``formopt validate | propagate ...``.
+"""Command-line interface: ``formopt list | show | validate | propagate | correct | solve | compare``.
 
-Exit codes: 0 success; 1 a run that failed (solver failure, failed truth check);
-2 bad input (malformed problem file, wrong units or values, unknown model): one line on stderr
-naming the field. Result files are written atomically (all or nothing) with ``--out DIR``.
+Exit codes: 0 success; 1 a run that failed (Ipopt failure, failed truth check); 2 bad input
+(malformed problem file, wrong units or values, unknown model or method): one line on stderr
+naming the field. With ``--out DIR`` a command writes ``result.json``, the figures
+(``orbit.png``, ``errors.png``, ``dv.png`` for solve/compare; not with ``--no-plots``) and
+``summary.md``, atomically: all files or none.
 """
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
+from typing import Callable, Optional
 
 import numpy as np
 
 from . import __version__
-from .constants import ConfigError
+from .constants import ConfigError, shipped_dir
 from .io import to_json, write_outputs
+from .metrics import max_axis_error, periodic_reference
 from .models import MODEL_NAMES, get_model
 from .problem import Problem, ProblemError, load_problem
-from .propagate import propagate
-from .metrics import max_axis_error
+from .progress import Progress
+from .propagate import Trajectory, propagate
 from .verify import trajectory_metrics
 
 EXIT_OK, EXIT_FAIL, EXIT_INPUT = 0, 1, 2
+CORRECT_METHODS = ("hcw", "vaddi", "ss", "ss2", "th", "sengupta", "energy")
 
 
 class RunFailure(RuntimeError):
     """A run that did not succeed (e.g. Ipopt failure, failed truth check): exit code 1."""
+
+
+class Terminal:
+    """Prints lines (unless quiet) and keeps them for summary.md."""
+
+    def __init__(self, quiet: bool = False):
+        self.quiet = quiet
+        self.lines: list[str] = []
+
+    def __call__(self, text: str = "") -> None:
+        for line in str(text).splitlines() or [""]:
+            self.lines.append(line)
+            if not self.quiet:
+                print(line)
+
+    @property
+    def text(self) -> str:
+        return "\n".join(self.lines)
+
+
+def fmt(x, spec: str = ".3f") -> str:
+    return "nan" if x is None or not np.isfinite(x) else format(x, spec)
 
 
 def _model_for(problem: Problem, name: str):
@@ -34,13 +62,64 @@ def _model_for(problem: Problem, name: str):
     return get_model(name, rate=problem.frame_rate) if name == "truth" else get_model(name)
 
 
-def fmt(x: float, spec: str = ".3f") -> str:
-    return "nan" if x is None or not np.isfinite(x) else format(x, spec)
+def _error_series(label: str, tr: Trajectory, ref_lvlh: Optional[np.ndarray], drift: Optional[float], style="-") -> dict:
+    ref = periodic_reference(tr.t, tr.lvlh, tr.period) if ref_lvlh is None else ref_lvlh
+    return {"label": label, "t_orbits": tr.t / tr.period, "error_km": tr.lvlh[:, :3] - ref[:, :3],
+            "drift_m_per_orbit": drift, "style": style}
+
+
+def emit(args, out: Terminal, problem: Problem, command: str, doc: dict, figures: dict, sections: list) -> None:
+    """Write result.json, figures and summary.md to --out DIR (atomically), if asked."""
+    if not getattr(args, "out", None):
+        return
+    files: dict = {"result.json": to_json(doc)}
+    figs = {} if args.no_plots else figures
+    files.update(figs)
+    from .report.summary import summary_markdown
+
+    out(f"wrote {Path(args.out)}/: " + ", ".join(list(files) + ["summary.md"]))
+    files["summary.md"] = summary_markdown(f"formopt {command}: {problem.name}", " ".join(["formopt", command] + args.argv_rest),
+                                           problem, sections, out.text, list(figs))
+    write_outputs(args.out, files)
+
+
+def _plots():
+    from .report import plots
+
+    return plots
+
+
+# --------------------------------------------------------------------------- list / show / validate
+def cmd_list(args) -> int:
+    folder = shipped_dir("problems")
+    for p in sorted(folder.glob("*.yaml")):
+        try:
+            prob = load_problem(p)
+            desc = " ".join(prob.description.split())
+            kind = prob.sections.get("design", {}).get("type", "propagate")
+            print(f"{p.name:<34} [{kind:<15}] {desc[:100]}")
+        except ProblemError as exc:
+            print(f"{p.name:<34} [invalid] {exc}")
+    return EXIT_OK
+
+
+def cmd_show(args) -> int:
+    import yaml
+
+    from .problem import resolved_mapping
+
+    problem = load_problem(args.file)
+    print(yaml.safe_dump(resolved_mapping(problem), sort_keys=False, default_flow_style=None, width=110), end="")
+    return EXIT_OK
 
 
 def cmd_validate(args) -> int:
     try:
         p = load_problem(args.file)
+        if "design" in p.sections:
+            from .design import parse_design
+
+            parse_design(p.sections["design"], p)
     except ProblemError as exc:
         for e in exc.errors:
             print(f"{args.file}: {e}", file=sys.stderr)
@@ -50,18 +129,21 @@ def cmd_validate(args) -> int:
     return EXIT_OK
 
 
+# --------------------------------------------------------------------------- propagate
 def run_propagate(problem: Problem, model_name: str, orbits: float, samples: int, method: str = "auto",
-                  reference: str | None = None) -> dict:
+                  reference: Optional[str] = None, progress: Optional[Callable] = None) -> dict:
     """Propagate every deputy; with ``reference`` (a model name) also the per-axis max error of
     ``model`` against ``reference`` at the same instants (e.g. --model truth --reference hcw:
     the thesis' "model errors from truth" figures)."""
     model = _model_for(problem, model_name)
     ref_model = _model_for(problem, reference) if reference else None
     deps = []
-    for d in problem.deputies:
+    for k, d in enumerate(problem.deputies):
+        if progress:
+            progress(f"propagating {d.name} in {model.name} ({k + 1}/{len(problem.deputies)})")
         tr = propagate(model, problem.chief, d.lvlh, orbits, samples, method=method)
         metrics = trajectory_metrics(tr, problem.chief)
-        entry = {"name": d.name, "traj": tr, "metrics": metrics}
+        entry = {"name": d.name, "traj": tr, "metrics": metrics, "reference_traj": None}
         if ref_model is not None:
             rt = propagate(ref_model, problem.chief, d.lvlh, t_s=tr.t, method="auto")
             metrics["reference_model"] = ref_model.name
@@ -82,37 +164,51 @@ def cmd_propagate(args) -> int:
         raise ConfigError(f"--orbits: expected > 0, got {orbits}")
     if samples < 4:
         raise ConfigError(f"--samples: expected an integer >= 4, got {samples}")
-    res = run_propagate(problem, model, orbits, samples, args.method, args.reference)
+    prog = Progress(args.quiet)
+    res = run_propagate(problem, model, orbits, samples, args.method, args.reference, prog)
+    prog.done()
+    out = Terminal(args.quiet)
     tr0 = res["deputies"][0]["traj"]
-    print(f"{problem.name}: model {res['model']} ({res['model_description'].split(' -- ')[1]})")
-    print(f"span {orbits:g} orbits = {tr0.t[-1]:.1f} s, {len(tr0.t)} samples, LVLH rate: {tr0.frame_rate}, method: {tr0.method}")
+    out(f"{problem.name}: model {res['model']} ({res['model_description'].split(' -- ')[1]})")
+    out(f"span {orbits:g} orbits = {tr0.t[-1]:.1f} s, {len(tr0.t)} samples, LVLH rate: {tr0.frame_rate}, method: {tr0.method}")
     hdr = f"{'deputy':<12} {'x_km':>10} {'y_km':>10} {'z_km':>10} {'drift_m/orb':>12} {'drift@T_m/orb':>14} {'delta_km':>10} {'delta_%':>8}"
-    print(hdr)
-    print("-" * len(hdr))
+    out(hdr)
+    out("-" * len(hdr))
     for d in res["deputies"]:
         m, fin = d["metrics"], d["metrics"]["final_lvlh"]
-        print(f"{d['name']:<12} {fin[0]:>10.4f} {fin[1]:>10.4f} {fin[2]:>10.4f} "
-              f"{fmt(m['along_track_drift_m_per_orbit'], '.2f'):>12} {fmt(m['along_track_drift_m_per_orbit_at_periods'], '.2f'):>14} "
-              f"{fmt(m.get('drift_index_km'), '.4f'):>10} {fmt(m.get('drift_index_pct'), '.3f'):>8}")
-    print("drift_m/orb: slope of the per-orbit mean of y (secular); drift@T: slope of y at whole periods;"
-          " delta: drift index (Sengupta Eq. 50) vs the first orbit repeated")
+        out(f"{d['name']:<12} {fin[0]:>10.4f} {fin[1]:>10.4f} {fin[2]:>10.4f} "
+            f"{fmt(m['along_track_drift_m_per_orbit'], '.2f'):>12} {fmt(m['along_track_drift_m_per_orbit_at_periods'], '.2f'):>14} "
+            f"{fmt(m.get('drift_index_km'), '.4f'):>10} {fmt(m.get('drift_index_pct'), '.3f'):>8}")
+    out("drift_m/orb: slope of the per-orbit mean of y (secular); drift@T: slope of y at whole periods;"
+        " delta: drift index (Sengupta Eq. 50) vs the first orbit repeated")
     if args.reference:
         for d in res["deputies"]:
             ex, ey, ez = d["metrics"]["max_error_vs_reference_km"]
-            print(f"{d['name']}: max |{res['model']} - {args.reference}| per axis: x {ex:.4f} km, y {ey:.4f} km, z {ez:.4f} km")
-    if args.out:
-        doc = {
-            "problem": res["problem"], "model": res["model"], "model_description": res["model_description"],
-            "units": {"t_s": "s", "lvlh": "km, km/s (chief LVLH: x radial, y along-track, z normal)"},
-            "lvlh_frame_rate": tr0.frame_rate, "t_s": tr0.t,
-            "deputies": [{"name": d["name"], "lvlh": d["traj"].lvlh, "metrics": d["metrics"],
-                          **({"f_rad": d["traj"].f} if d["traj"].f is not None else {})} for d in res["deputies"]],
+            out(f"{d['name']}: max |{res['model']} - {args.reference}| per axis: x {ex:.4f} km, y {ey:.4f} km, z {ez:.4f} km")
+    doc = {
+        "problem": res["problem"], "model": res["model"], "model_description": res["model_description"],
+        "units": {"t_s": "s", "lvlh": "km, km/s (chief LVLH: x radial, y along-track, z normal)"},
+        "lvlh_frame_rate": tr0.frame_rate, "t_s": tr0.t,
+        "deputies": [{"name": d["name"], "lvlh": d["traj"].lvlh, "metrics": d["metrics"],
+                      **({"f_rad": d["traj"].f} if d["traj"].f is not None else {})} for d in res["deputies"]],
+    }
+    figures = {}
+    if args.out and not args.no_plots:
+        plots = _plots()
+        ref_name = f"the {args.reference} model" if args.reference else "each trajectory's own first orbit repeated"
+        series = [{"label": d["name"], "lvlh": d["traj"].lvlh} for d in res["deputies"]]
+        errs = [_error_series(d["name"], d["traj"], d["reference_traj"].lvlh if d["reference_traj"] is not None else None,
+                              d["metrics"]["along_track_drift_m_per_orbit"]) for d in res["deputies"]]
+        figures = {
+            "orbit.png": lambda p: plots.orbit_figure(p, series, f"{problem.name}: {res['model']}, {orbits:g} orbits (LVLH, km)"),
+            "errors.png": lambda p: plots.errors_figure(p, errs, f"{problem.name}: {res['model']} position minus {ref_name}"),
         }
-        write_outputs(args.out, {"result.json": to_json(doc)})
-        print(f"wrote {Path(args.out) / 'result.json'}")
+    sections = [("Model", res["model_description"])]
+    emit(args, out, problem, "propagate", doc, figures, sections)
     return EXIT_OK
 
 
+# --------------------------------------------------------------------------- correct
 def _coast(problem: Problem, x0, orbits: float):
     """Coast chief and deputy in truth for ``orbits``; return (chief at t_i, deputy LVLH at t_i)."""
     from .elements import Chief
@@ -123,24 +219,27 @@ def _coast(problem: Problem, x0, orbits: float):
     return Chief.from_eci(problem.body, tr.eci_chief[-1, :3], tr.eci_chief[-1, 3:]), tr.lvlh[-1]
 
 
-def _verify_pair(chief, before, after, model_name: str, orbits: float, rate: str) -> dict:
-    out = {}
-    for name in ("truth", model_name):
+METRIC_KEYS = ("along_track_drift_m_per_orbit", "along_track_drift_m_per_orbit_at_periods", "drift_index_km",
+               "drift_index_pct", "sma_difference_m")
+
+
+def _verify_pair(chief, before, after, model_name: str, orbits: float, rate: str) -> tuple[dict, dict]:
+    """Metrics of before/after in truth and in the method's model, and the trajectories."""
+    out, trajs = {}, {}
+    for name in dict.fromkeys(("truth", model_name)):
         model = get_model("truth", rate=rate) if name == "truth" else get_model(name)
         res = {}
         for label, x in (("after", after), ("before", before)):
             tr = propagate(model, chief, x, orbits, 100)
+            trajs[(name, label)] = tr
             m = trajectory_metrics(tr, chief)
-            res[label] = {k: m[k] for k in ("along_track_drift_m_per_orbit", "along_track_drift_m_per_orbit_at_periods",
-                                            "drift_index_km", "drift_index_pct", "sma_difference_m") if k in m}
+            res[label] = {k: m[k] for k in METRIC_KEYS if k in m}
         out[name] = dict(res["after"], before=res["before"])
-        if name == model_name:
-            break
-    return out
+    return out, trajs
 
 
 def cmd_correct(args) -> int:
-    from .corrections import DERIVED_FOR, CorrectionError, apply
+    from .corrections import DERIVED_FOR, EQUATIONS, CorrectionError, apply
 
     problem = load_problem(args.file)
     if args.verify_orbits is not None and args.verify_orbits <= 0:
@@ -149,56 +248,215 @@ def cmd_correct(args) -> int:
         raise ConfigError(f"--at-orbits: expected >= 0, got {args.at_orbits}")
     if args.solve_for and args.method != "energy":
         raise ConfigError("--solve-for: only with --method energy")
+    model = DERIVED_FOR[args.method]
+    plot = bool(args.out) and not args.no_plots
+    verify_orbits = args.verify_orbits or (5.0 if plot else None)
+    prog = Progress(args.quiet)
     deps = []
     for d in problem.deputies:
+        prog(f"correcting {d.name} with {args.method}")
         chief, x = _coast(problem, d.lvlh, args.at_orbits)
         try:
             c = apply(args.method, chief, x, solve_for=args.solve_for, mean_orbit_term=args.mean_orbit_term, rho0=d.rho0_km)
         except CorrectionError as exc:
             raise ConfigError(f"deputies[{d.name}]: {exc}") from None
         entry = {"name": d.name, "before": c.before, "after": c.after, "dv_kms": c.dv_kms, "predicted": c.predicted}
-        if args.verify_orbits:
-            entry["verify"] = _verify_pair(chief, c.before, c.after, DERIVED_FOR[args.method], args.verify_orbits, problem.frame_rate)
-        deps.append(entry)
-    model = DERIVED_FOR[args.method]
-    print(f"{problem.name}: method {args.method} ({c.equations}); derived for model '{model}'"
-          + (f"; applied after {args.at_orbits:g} orbits of coasting in truth" if args.at_orbits else ""))
-    for e in deps:
-        print(f"{e['name']}:")
-        print("  before  " + " ".join(f"{v: .9e}" for v in e["before"]))
-        print("  after   " + " ".join(f"{v: .9e}" for v in e["after"]))
+        trajs = None
+        if verify_orbits:
+            prog(f"verifying {d.name} in truth and {model} over {verify_orbits:g} orbits")
+            ver, trajs = _verify_pair(chief, c.before, c.after, model, verify_orbits, problem.frame_rate)
+            if args.verify_orbits:
+                entry["verify"] = ver
+        deps.append((entry, trajs))
+    prog.done()
+    out = Terminal(args.quiet)
+    out(f"{problem.name}: method {args.method} ({EQUATIONS[args.method]}); derived for model '{model}'"
+        + (f"; applied after {args.at_orbits:g} orbits of coasting in truth" if args.at_orbits else ""))
+    for e, _ in deps:
+        out(f"{e['name']}:")
+        out("  before  " + " ".join(f"{v: .9e}" for v in e["before"]))
+        out("  after   " + " ".join(f"{v: .9e}" for v in e["after"]))
         dv = np.asarray(e["dv_kms"])
-        print(f"  dv      {dv[0]: .9e} {dv[1]: .9e} {dv[2]: .9e} km/s  |dv| = {np.linalg.norm(dv) * 1e3:.6f} m/s = {np.linalg.norm(dv):.8g} km/s")
+        out(f"  dv      {dv[0]: .9e} {dv[1]: .9e} {dv[2]: .9e} km/s  |dv| = {np.linalg.norm(dv):.8g} km/s "
+            f"({np.linalg.norm(dv) * 1e3:.6f} m/s)")
         p = e["predicted"]
         if "roots" in p:
-            print(f"  real roots of energy matching for {p['solve_for']}: " + ", ".join(f"{r:.10g}" for r in p["roots"]))
+            out(f"  real roots of energy matching for {p['solve_for']}: " + ", ".join(f"{r:.10g}" for r in p["roots"]))
         for k in ("hcw_drift_before_m_per_orbit", "ss_drift_before_m_per_orbit", "periodicity_residual_before",
                   "energy_mismatch_before", "energy_mismatch_after", "Delta", "eps"):
             if k in p:
-                print(f"  {k} = {p[k]:.6g}")
+                out(f"  {k} = {p[k]:.6g}")
         if "verify" in e:
-            print(f"  verify over {args.verify_orbits:g} orbits  {'model':<10} {'state':<7} {'drift_m/orb':>12} {'drift@T_m/orb':>14} {'delta_%':>9}")
+            out(f"  verify over {args.verify_orbits:g} orbits  {'model':<10} {'state':<7} {'drift_m/orb':>12} {'drift@T_m/orb':>14} {'delta_%':>9}")
             for mname, m in e["verify"].items():
                 for label, mm in (("before", m["before"]), ("after", m)):
-                    print(f"  {'':<26}{mname:<10} {label:<7} {fmt(mm['along_track_drift_m_per_orbit'], '.3f'):>12} "
-                          f"{fmt(mm['along_track_drift_m_per_orbit_at_periods'], '.3f'):>14} {fmt(mm.get('drift_index_pct'), '.3f'):>9}")
-    if args.out:
-        doc = {"method": args.method, "equations": c.equations, "model_derived_for": model, "problem": problem.name,
-               "units": "LVLH km, km/s at the problem's epoch (or after --at-orbits of coasting)",
-               "at_orbits": args.at_orbits, "lvlh_frame_rate": problem.frame_rate, "deputies": deps}
-        write_outputs(args.out, {"result.json": to_json(doc)})
-        print(f"wrote {Path(args.out) / 'result.json'}")
+                    out(f"  {'':<26}{mname:<10} {label:<7} {fmt(mm['along_track_drift_m_per_orbit'], '.3f'):>12} "
+                        f"{fmt(mm['along_track_drift_m_per_orbit_at_periods'], '.3f'):>14} {fmt(mm.get('drift_index_pct'), '.3f'):>9}")
+    doc = {"method": args.method, "equations": EQUATIONS[args.method], "model_derived_for": model, "problem": problem.name,
+           "units": "LVLH km, km/s at the problem's epoch (or after --at-orbits of coasting)",
+           "at_orbits": args.at_orbits, "lvlh_frame_rate": problem.frame_rate, "deputies": [e for e, _ in deps]}
+    figures = {}
+    if plot:
+        plots = _plots()
+        series, errs = [], []
+        for e, tj in deps:
+            series.append({"label": f"{e['name']} corrected ({args.method})", "lvlh": tj[("truth", "after")].lvlh})
+            series.append({"label": f"{e['name']} before", "lvlh": tj[("truth", "before")].lvlh, "style": "--"})
+            for label, style in (("after", "-"), ("before", "--")):
+                tt, tm = tj[("truth", label)], tj[(model, label)]
+                drift = trajectory_metrics(tt, problem.chief)["along_track_drift_m_per_orbit"]
+                errs.append(_error_series(f"{e['name']} {label}", tt, tm.lvlh, drift, style))
+        figures = {
+            "orbit.png": lambda p: plots.orbit_figure(p, series, f"{problem.name}: truth, {args.method} ICs vs before"),
+            "errors.png": lambda p: plots.errors_figure(p, errs, f"{problem.name}: truth minus the {model} solution from the same ICs"),
+        }
+    sections = [("Method", f"`{args.method}`: {EQUATIONS[args.method]}; derived for the `{model}` model. "
+                           f"Verification in `truth` (two-body + J2, LVLH rate `{problem.frame_rate}`) and in `{model}`.")]
+    emit(args, out, problem, "correct", doc, figures, sections)
     return EXIT_OK
 
 
+# --------------------------------------------------------------------------- solve / compare
+def _flights(problem: Problem, res: dict):
+    """The optimized design of every deputy flown in truth over the horizon and 3 more orbits."""
+    from .nlp.keeping import fly
+
+    T = problem.chief.period
+    H = float(res.get("horizon_orbits") or 1.0)
+    out = []
+    for d in res["deputies"]:
+        imps = [(i["t_s"], np.asarray(i["dv_mps"]) * 1e-3) for i in d.get("impulses", [])]
+        fl = fly("truth", problem.chief, d["initial_lvlh"], imps, (H + 3.0) * T, tail_orbits=3, rate=problem.frame_rate)
+        out.append((d["name"], fl))
+    return out
+
+
+def _solve_figures(problem: Problem, res: dict, strategies: list) -> dict:
+    plots = _plots()
+    flights = _flights(problem, res)
+    series = [{"label": f"{name} optimized", "lvlh": fl.lvlh} for name, fl in flights]
+    errs = []
+    for name, fl in flights:
+        # from the last impulse on: the steady orbit the design settles on, against its first orbit repeated
+        k = int(np.searchsorted(fl.t, fl.t_last, side="right")) - 1 if fl.t_last > 0 else 0
+        tr = Trajectory(model="truth", t=fl.t[k:], lvlh=fl.lvlh[k:], state=fl.X[k:], period=problem.chief.period,
+                        frame_rate=problem.frame_rate, method="cvodes")
+        drift = next((d["truth"].get("along_track_drift_m_per_orbit") for d in res["deputies"] if d["name"] == name), None)
+        try:
+            errs.append(_error_series(name, tr, None, drift))
+        except ValueError:
+            pass
+    title = f"{problem.name}: {res['type']} in {res['model']}"
+    figs = {"orbit.png": lambda p: plots.orbit_figure(p, series, title + " (optimized design flown in truth)"),
+            "dv.png": lambda p: plots.dv_figure(p, strategies, title + ": Δv per strategy")}
+    if errs:
+        figs["errors.png"] = lambda p: plots.errors_figure(
+            p, errs, title + ": truth position after the last impulse minus its first orbit repeated")
+    return figs
+
+
+def _worst(values) -> Optional[float]:
+    vals = [v for v in values if v is not None and np.isfinite(v)]
+    return float(max(vals, key=abs)) if vals else None
+
+
+def _strategies(res: dict) -> list:
+    out = []
+    an = res.get("analytical") or {}
+    if an.get("total_dv_mps") is not None:
+        m = an.get("method")
+        out.append({"label": "analytical: " + (", ".join(m) if isinstance(m, list) else str(m)), "dv_mps": an["total_dv_mps"],
+                    "drift_m_per_orbit": _worst((an.get("truth") or {}).get("along_track_drift_m_per_orbit", []))})
+    out.append({"label": f"optimized ({res['model']})", "dv_mps": res.get("total_dv_mps"), "optimized": True,
+                "drift_m_per_orbit": _worst(d["truth"].get("along_track_drift_m_per_orbit") for d in res["deputies"])})
+    return out
+
+
+def _solve_lines(out: Terminal, res: dict) -> None:
+    s = res["solver"]
+    out(f"{res['problem']}: {res['type']} in model {res['model']}" + (f" ({res['formulation']})" if res.get("formulation") else ""))
+    out(f"Ipopt: {s['status']}, {s['iterations']} iterations, {s['wall_s']:.3f} s over {s.get('solves', 1)} solve(s)")
+    for d in res["deputies"]:
+        t = d.get("truth", {})
+        out(f"{d['name']}: total dv {fmt(d.get('total_dv_mps'), '.6g')} m/s; truth drift "
+            f"{fmt(t.get('along_track_drift_m_per_orbit'), '.4f')} m/orbit; passed: {t.get('passed')}")
+        out("  initial LVLH " + " ".join(f"{v: .9e}" for v in d["initial_lvlh"]))
+        for imp in d.get("impulses", []):
+            out(f"  impulse at t = {imp['t_s']:.3f} s: dv = [" + ", ".join(f"{v: .6e}" for v in imp["dv_mps"]) + "] m/s")
+        a = d.get("analytical")
+        if a:
+            out(f"  analytical ({a.get('method')}): dv {fmt(a.get('total_dv_mps'), '.6g')} m/s; truth drift "
+                f"{fmt((a.get('truth') or {}).get('along_track_drift_m_per_orbit'), '.4f')} m/orbit")
+        lb = d.get("lower_bound")
+        if lb and lb.get("available"):
+            out(f"  lower bound ({lb.get('variant')}): {lb['dv_mps']:.6g} m/s; optimized / bound = {fmt(lb.get('ratio'), '.4f')}")
+    for f in res.get("failures", []):
+        out(f"FAILED: {f}")
+    out(f"status: {res['status']}")
+
+
+def _run_design(args, command: str) -> int:
+    from .design import compare_problem, solve_problem
+
+    problem = load_problem(args.file)
+    if "design" not in problem.sections:
+        raise ConfigError("design: missing (the problem has no design section to solve)")
+    prog = Progress(args.quiet)
+    if args.verbose:
+        os.environ["FORMOPT_IPOPT_PRINT_LEVEL"] = "5"
+    cmp = compare_problem(problem, prog) if command == "compare" else None
+    res = cmp["result"] if cmp else solve_problem(problem, prog)
+    prog.done()
+    out = Terminal(args.quiet)
+    _solve_lines(out, res)
+    if cmp:
+        out("")
+        out(cmp["text"])
+    doc = dict(res)
+    if cmp:
+        doc = {"problem": cmp["problem"], "type": cmp["type"], "model": cmp["model"], "status": cmp["status"],
+               "columns": cmp["columns"], "rows": cmp["rows"], "result": res}
+    figures = _solve_figures(problem, res, _strategies(res)) if args.out and not args.no_plots else {}
+    s = res["solver"]
+    sections = [("Design", f"type `{res['type']}`, model `{res['model']}`; {res.get('formulation', '')}"),
+                ("Solver", f"Ipopt ({s.get('name')}): status {s['status']}, {s['iterations']} iterations, "
+                           f"{s['wall_s']:.3f} s in {s.get('solves', 1)} solve(s)")]
+    emit(args, out, problem, command, doc, figures, sections)
+    if res["status"] != "ok":
+        raise RunFailure(f"{problem.name}: " + "; ".join(res.get("failures") or ["run failed"]))
+    return EXIT_OK
+
+
+def cmd_solve(args) -> int:
+    return _run_design(args, "solve")
+
+
+def cmd_compare(args) -> int:
+    return _run_design(args, "compare")
+
+
+# --------------------------------------------------------------------------- parser
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="formopt", description="Spacecraft formation design and optimization.")
     ap.add_argument("--version", action="version", version=f"formopt {__version__}")
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
+    common.add_argument("-v", "--verbose", action="store_true", help="show Ipopt's own log")
+    outp = argparse.ArgumentParser(add_help=False)
+    outp.add_argument("--out", help="write result.json, figures and summary.md to DIR (all or nothing)")
+    outp.add_argument("--no-plots", action="store_true", help="skip the figures")
     sub = ap.add_subparsers(dest="command", required=True)
-    v = sub.add_parser("validate", help="check a problem file and report every error with its field path")
+
+    s = sub.add_parser("list", help="the shipped problems, one line each", parents=[common])
+    s.set_defaults(func=cmd_list)
+    s = sub.add_parser("show", help="print the fully resolved problem (defaults filled in) as YAML", parents=[common])
+    s.add_argument("file")
+    s.set_defaults(func=cmd_show)
+    v = sub.add_parser("validate", help="check a problem file and report every error with its field path", parents=[common])
     v.add_argument("file")
     v.set_defaults(func=cmd_validate)
-    p = sub.add_parser("propagate", help="propagate every deputy with a model and print drift metrics")
+
+    p = sub.add_parser("propagate", help="propagate every deputy with a model and print drift metrics", parents=[common, outp])
     p.add_argument("file")
     p.add_argument("--model", help=f"one of {', '.join(MODEL_NAMES)} (default: the problem's propagate.model)")
     p.add_argument("--orbits", type=float, help="span in chief orbits (default: propagate.orbits)")
@@ -206,23 +464,31 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--method", choices=["auto", "integrate", "analytic"], default="integrate",
                    help="integrate (cvodes) or the closed form where the model has one")
     p.add_argument("--reference", help="a second model: report the per-axis max error against it")
-    p.add_argument("--out", help="write DIR/result.json")
     p.set_defaults(func=cmd_propagate)
-    c = sub.add_parser("correct", help="apply an analytical initial-condition correction to every deputy")
+
+    c = sub.add_parser("correct", help="apply an analytical initial-condition correction to every deputy", parents=[common, outp])
     c.add_argument("file")
-    c.add_argument("--method", required=True, choices=["hcw", "vaddi", "ss", "ss2", "th", "sengupta", "energy"])
+    c.add_argument("--method", required=True, choices=CORRECT_METHODS)
     c.add_argument("--verify-orbits", type=float, help="propagate before/after in truth and in the method's model")
     c.add_argument("--solve-for", choices=["x", "y", "z", "vx", "vy", "vz"],
                    help="energy: solve the matching condition for this component (all real roots)")
     c.add_argument("--at-orbits", type=float, default=0.0, help="coast this many orbits in truth before correcting")
     c.add_argument("--mean-orbit-term", action="store_true", help="ss: include Example 5's mean-orbit J2 term")
-    c.add_argument("--out", help="write DIR/result.json")
     c.set_defaults(func=cmd_correct)
+
+    so = sub.add_parser("solve", help="solve the problem's design section with Ipopt and verify in truth", parents=[common, outp])
+    so.add_argument("file")
+    so.set_defaults(func=cmd_solve)
+    co = sub.add_parser("compare", help="analytical vs optimized: dv and truth drift per orbit", parents=[common, outp])
+    co.add_argument("file")
+    co.set_defaults(func=cmd_compare)
     return ap
 
 
 def main(argv=None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
     args = build_parser().parse_args(argv)
+    args.argv_rest = argv[1:] if argv else []
     try:
         return args.func(args)
     except ConfigError as exc:

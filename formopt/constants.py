@@ -14,6 +14,7 @@ from pathlib import Path
 import yaml
 
 DEFAULT_BODY = "earth_jgm2"
+BODY_KEYS = {"name", "mu_km3_s2", "re_km", "j2"}
 
 
 class ConfigError(ValueError):
@@ -64,7 +65,7 @@ def body_from_mapping(data: dict, where: str = "body") -> Body:
         if lo is not None and not val > lo:
             raise ConfigError(f"{where}.{key}: expected > {lo:g}, got {val!r}")
         out[key] = float(val)
-    unknown = set(data) - {"mu_km3_s2", "re_km", "j2", "name"}
+    unknown = set(data) - BODY_KEYS
     if unknown:
         raise ConfigError(f"{where}.{sorted(unknown)[0]}: unknown field (allowed: name, mu_km3_s2, re_km, j2)")
     return Body(name=str(data.get("name", "inline")), mu=out["mu_km3_s2"], re=out["re_km"], j2=out["j2"])

@@ -56,15 +56,15 @@ def drift_index(t: np.ndarray, rho: np.ndarray, rho_p: np.ndarray) -> np.ndarray
 def periodic_reference(t: np.ndarray, lvlh: np.ndarray, period: float) -> np.ndarray:
     """The first orbit of a trajectory repeated with the chief period: (N, 6) LVLH reference.
 
-    Needs samples covering [0, period]. Cubic Hermite interpolation in (position, velocity);
-    the velocity of the reference is the derivative of the interpolant.
+    Needs samples covering [t0, t0 + period] (any spacing). Cubic Hermite interpolation in
+    (position, velocity); the velocity of the reference is the derivative of the interpolant.
     """
     t = np.asarray(t, float) - t[0]
-    first = t <= period * (1 + 1e-12)
-    if t[first][-1] < period * (1 - 1e-9):
+    if t[-1] < period * (1 - 1e-9):
         raise ValueError("periodic_reference needs at least one full orbit of samples")
-    tt = t[first]
-    spline = CubicHermiteSpline(tt, lvlh[first, :3], lvlh[first, 3:], axis=0)
+    m = int(np.searchsorted(t, period * (1 - 1e-12))) + 1  # samples up to and including the first at/after T
+    tt, keep = np.unique(t[:m], return_index=True)
+    spline = CubicHermiteSpline(tt, lvlh[:m][keep, :3], lvlh[:m][keep, 3:], axis=0)
     tau = np.mod(t, period)
     tau[np.isclose(tau, period)] = 0.0
     return np.hstack([spline(tau), spline(tau, 1)])

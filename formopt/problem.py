@@ -378,3 +378,53 @@ def load_problem(path: str | Path) -> Problem:
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
         raise ProblemError([f"{path.name}: malformed YAML{where}: {getattr(exc, 'problem', exc)}"]) from None
     return problem_from_mapping(raw, path)
+
+
+def resolved_mapping(problem: Problem) -> dict:
+    """The problem with every default filled in, as plain YAML-ready data (``formopt show``).
+
+    The chief is given both ways (ECI and osculating elements), each deputy in LVLH at the
+    epoch with the form it was given in, the body with its constants; a ``design`` section is
+    resolved by :func:`formopt.design.parse_design` when present.
+    """
+    el = problem.chief.elements
+    out = {
+        "name": problem.name,
+        "description": " ".join(problem.description.split()),
+        "body": {"name": problem.body.name, "mu_km3_s2": problem.body.mu, "re_km": problem.body.re, "j2": problem.body.j2},
+        "chief": {
+            "eci": {"r_km": problem.chief.r.tolist(), "v_kms": problem.chief.v.tolist()},
+            "elements": {"a_km": el.a, "e": el.e, "i_deg": float(np.degrees(el.i)), "raan_deg": float(np.degrees(el.raan)),
+                         "argp_deg": float(np.degrees(el.argp)), "f_deg": float(np.degrees(el.f))},
+            "period_s": problem.chief.period,
+        },
+        "deputies": [{"name": d.name, "given_as": d.frame, "lvlh": {"r_km": d.lvlh[:3].tolist(), "v_kms": d.lvlh[3:].tolist()},
+                      **({"rho0_km": d.rho0_km} if d.rho0_km else {})} for d in problem.deputies],
+        "frame_rate": problem.frame_rate,
+        "propagate": {"model": problem.propagate.model, "orbits": problem.propagate.orbits, "samples": problem.propagate.samples},
+    }
+    for key in ("correct", "report"):
+        if key in problem.sections:
+            out[key] = problem.sections[key]
+    if "design" in problem.sections:
+        from dataclasses import asdict
+
+        from .design import parse_design
+
+        spec = parse_design(problem.sections["design"], problem)
+        out["design"] = asdict(spec)
+    return _plain(out)
+
+
+def _plain(obj):
+    if isinstance(obj, dict):
+        return {str(k): _plain(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_plain(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, float):
+        return float(obj)
+    return obj

@@ -55,7 +55,7 @@ def test_propagate_writes_result_json(tmp_path, capsys):
     assert d1["name"] == "deputy1" and len(d1["lvlh"]) == 151 and len(d1["lvlh"][0]) == 6
     assert abs(d1["metrics"]["along_track_drift_m_per_orbit"] - (-184.7)) < 1.0
     assert {"drift_index_km", "drift_index_pct", "sma_difference_m", "energy_mismatch_km2_s2"} <= set(d1["metrics"])
-    assert [p.name for p in out.iterdir()] == ["result.json"]
+    assert sorted(p.name for p in out.iterdir()) == ["errors.png", "orbit.png", "result.json", "summary.md"]
     table = capsys.readouterr().out
     assert "deputy1" in table and "drift" in table
 

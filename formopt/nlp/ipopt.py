@@ -1,0 +1,182 @@
+"""Ipopt through CasADi's ``nlpsol``: solver configs, a build-once cache, honest status reports.
+
+Solver settings live in ``configs/solver_<name>.yaml`` (found through
+:func:`formopt.constants.configs_dir`)::
+
+    name: solver_ipopt
+    expand: true            # expand MX graphs to SX before solving
+    ipopt: {tol: 1.0e-10, max_iter: 500, ...}   # any Ipopt option
+
+:class:`NLPSolver` builds ``nlpsol`` once for an NLP structure (decision vector x, parameter
+vector p, objective f, constraints g) and is called many times with new parameter values,
+bounds and warm starts. :func:`cached_solver` keeps one solver per structural key, so solving the
+same problem type for several deputies (or again for the analytical comparison) reuses the
+build. A solve returns a :class:`SolveResult` whose ``success`` is true only if Ipopt reported
+success *and* the returned point satisfies the bounds and constraints to ``feas_tol``; a
+non-converged point is kept in the result (``x``) for debugging, never reported as a success.
+"""
+from __future__ import annotations
+
+import os
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Optional
+
+import casadi as ca
+import numpy as np
+import yaml
+
+from ..constants import ConfigError, configs_dir
+
+DEFAULT_SOLVER = "solver_ipopt"
+SUCCESS_STATUSES = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+_CONFIG_KEYS = {"name", "expand", "ipopt", "feas_tol", "description"}
+_SOLVERS: dict = {}
+PRINT_LEVEL_ENV = "FORMOPT_IPOPT_PRINT_LEVEL"  # overrides ipopt.print_level when set (CLI --verbose)
+
+
+@dataclass
+class SolverConfig:
+    name: str
+    expand: bool = True
+    ipopt: dict = field(default_factory=dict)
+    feas_tol: float = 1e-7  # scaled-constraint violation accepted as feasible in the final check
+
+
+def load_solver_config(name: str = DEFAULT_SOLVER) -> SolverConfig:
+    """Read ``configs/<name>.yaml`` (or a path) into a :class:`SolverConfig`; errors name the field."""
+    path = Path(name)
+    if not path.suffix:
+        path = configs_dir() / f"{name}.yaml"
+    if not path.is_file():
+        avail = sorted(p.stem for p in configs_dir().glob("solver_*.yaml"))
+        raise ConfigError(f"design.solver: unknown solver config {name!r} (available: {', '.join(avail)})")
+    with open(path) as fh:
+        data = yaml.safe_load(fh) or {}
+    where = f"solver[{path.name}]"
+    if not isinstance(data, dict):
+        raise ConfigError(f"{where}: expected a mapping")
+    for k in data:
+        if k not in _CONFIG_KEYS:
+            raise ConfigError(f"{where}.{k}: unknown field (allowed: {', '.join(sorted(_CONFIG_KEYS))})")
+    ip = data.get("ipopt", {}) or {}
+    if not isinstance(ip, dict):
+        raise ConfigError(f"{where}.ipopt: expected a mapping of Ipopt options")
+    expand = data.get("expand", True)
+    if not isinstance(expand, bool):
+        raise ConfigError(f"{where}.expand: expected true or false, got {expand!r}")
+    feas = data.get("feas_tol", 1e-7)
+    if isinstance(feas, bool) or not isinstance(feas, (int, float)) or not feas > 0:
+        raise ConfigError(f"{where}.feas_tol: expected a number > 0, got {feas!r}")
+    return SolverConfig(name=str(data.get("name", path.stem)), expand=expand, ipopt=dict(ip), feas_tol=float(feas))
+
+
+@dataclass
+class SolveResult:
+    """Outcome of one Ipopt solve. ``x`` is kept even when ``success`` is false."""
+
+    success: bool
+    status: str          # Ipopt return_status, or "infeasible_point" if the final check failed
+    iterations: int
+    wall_s: float        # the nlpsol call only (the build is in NLPSolver.build_s)
+    x: np.ndarray
+    f: float
+    g: np.ndarray
+    lam_g: np.ndarray
+    max_violation: float
+    ipopt_status: str = ""
+    lam_x: Optional[np.ndarray] = None
+    stages: list = field(default_factory=list)  # for multi-stage solves: per-stage (status, iterations)
+
+    def as_dict(self) -> dict:
+        out = {"status": self.status, "ipopt_status": self.ipopt_status, "success": self.success,
+               "iterations": self.iterations, "wall_s": self.wall_s, "objective": self.f,
+               "max_constraint_violation": self.max_violation}
+        if self.stages:
+            out["stages"] = self.stages
+        return out
+
+
+class NLPSolver:
+    """nlpsol built once; call :meth:`solve` with parameters, bounds and a warm start."""
+
+    def __init__(self, x: ca.MX, f, g, p: Optional[ca.MX] = None, config: SolverConfig | str = DEFAULT_SOLVER,
+                 options: Optional[dict] = None, expand: Optional[bool] = None, name: str = "nlp"):
+        cfg = load_solver_config(config) if isinstance(config, str) else config
+        self.config = cfg
+        nlp = {"x": x, "f": f, "g": g if g is not None else ca.MX(0, 1)}
+        if p is not None:
+            nlp["p"] = p
+        self.nx = int(x.numel())
+        self.ng = int(nlp["g"].numel())
+        self.np = int(p.numel()) if p is not None else 0
+        ipopt_opts = dict(cfg.ipopt)
+        ipopt_opts.setdefault("print_level", 0)
+        ipopt_opts.setdefault("sb", "yes")  # no Ipopt banner on stdout
+        if os.environ.get(PRINT_LEVEL_ENV):  # `formopt solve -v` shows Ipopt's own log
+            ipopt_opts["print_level"] = int(os.environ[PRINT_LEVEL_ENV])
+        if options:
+            ipopt_opts.update(options)
+        opts = {"ipopt": ipopt_opts, "print_time": False, "expand": cfg.expand if expand is None else expand,
+                "error_on_fail": False}
+        t0 = time.perf_counter()
+        self.solver = ca.nlpsol(name, "ipopt", nlp, opts)
+        self.build_s = time.perf_counter() - t0
+        self.solves = 0
+
+    def solve(self, x0, p=None, lbx=None, ubx=None, lbg=None, ubg=None, lam_g0=None) -> SolveResult:
+        args = {"x0": np.asarray(x0, float)}
+        if p is not None:
+            args["p"] = np.asarray(p, float)
+        args["lbx"] = -np.inf * np.ones(self.nx) if lbx is None else np.asarray(lbx, float)
+        args["ubx"] = np.inf * np.ones(self.nx) if ubx is None else np.asarray(ubx, float)
+        args["lbg"] = np.zeros(self.ng) if lbg is None else np.asarray(lbg, float)
+        args["ubg"] = np.zeros(self.ng) if ubg is None else np.asarray(ubg, float)
+        if lam_g0 is not None:
+            args["lam_g0"] = lam_g0
+        t0 = time.perf_counter()
+        try:
+            sol = self.solver(**args)
+            err = None
+        except RuntimeError as exc:  # evaluation errors (NaN in the model) end up here
+            sol, err = None, str(exc)
+        wall = time.perf_counter() - t0
+        self.solves += 1
+        stats = self.solver.stats()
+        ip_status = str(stats.get("return_status", "unknown")) if err is None else f"exception: {err[:200]}"
+        iters = int(stats.get("iter_count", 0)) if stats else 0
+        if ip_status in ("Not_Enough_Degrees_Of_Freedom", "Invalid_Problem_Definition", "Invalid_Option") or iters < 0:
+            iters = 0  # Ipopt did not iterate (the counter is not set)
+        if sol is None:
+            return SolveResult(False, ip_status, iters, wall, np.asarray(x0, float), float("nan"),
+                               np.full(self.ng, np.nan), np.zeros(self.ng), float("inf"), ip_status)
+        x = np.array(sol["x"]).ravel()
+        g = np.array(sol["g"]).ravel()
+        viol = 0.0
+        if self.ng:
+            viol = float(max(np.max(np.maximum(args["lbg"] - g, 0.0)), np.max(np.maximum(g - args["ubg"], 0.0))))
+        viol = max(viol, float(np.max(np.maximum(args["lbx"] - x, 0.0), initial=0.0)),
+                   float(np.max(np.maximum(x - args["ubx"], 0.0), initial=0.0)))
+        ok = bool(stats.get("success", False)) and ip_status in SUCCESS_STATUSES and bool(np.all(np.isfinite(x)))
+        status = ip_status
+        if ok and viol > self.config.feas_tol:
+            ok, status = False, "infeasible_point"
+        return SolveResult(ok, status, iters, wall, x, float(sol["f"]), g, np.array(sol["lam_g"]).ravel(), viol, ip_status,
+                           lam_x=np.array(sol["lam_x"]).ravel())
+
+
+def cached_solver(key, builder) -> NLPSolver:
+    """One :class:`NLPSolver` per structural ``key``; ``builder()`` makes it the first time.
+    (The print-level override is part of the key: a verbose run gets its own build.)"""
+    key = (key, os.environ.get(PRINT_LEVEL_ENV))
+    if key not in _SOLVERS:
+        _SOLVERS[key] = builder()
+    return _SOLVERS[key]
+
+
+def clear_cache() -> None:
+    _SOLVERS.clear()
+
+
+__all__ = ["SolverConfig", "load_solver_config", "NLPSolver", "SolveResult", "cached_solver", "DEFAULT_SOLVER"]

@@ -1,0 +1,644 @@
+"""Impulsive transcription shared by formation keeping and reconfiguration NLPs.
+
+A deputy starts from its given LVLH state at the epoch and applies K impulses dv_k (km/s,
+components along the chief's LVLH axes; the position is unchanged by an impulse, so the
+rotating-frame relative velocity jumps by the same vector) at times t_1 <= ... <= t_K inside
+the horizon [0, H chief orbits]: fixed (``times_orbits``) or decision variables
+(``free_times``, ordered, inside [t_min, t_max]). Between impulses the model is propagated by
+fixed-step RK4 chains (:func:`formopt.nlp.transcription.rk4_chain`): ``steps_per_orbit`` steps
+per orbit for fixed segment lengths; for free times every variable segment gets the steps of
+the longest it can be (so its step is never coarser than the fixed-time grid).
+
+Objective: total Δv = sum_k ||dv_k|| written smoothly with epigraph variables sigma_k >= 0,
+minimise sum_k sigma_k subject to (default, ``epigraph="sqrt"``)
+sigma_k - sqrt(dv_k.dv_k + eps^2) + eps >= 0, eps = 1e-8 n L: a concave constraint function
+(convex feasible set), exact at dv_k = 0 and within eps of ||dv_k|| elsewhere. The alternative
+``epigraph="square"``, sigma_k^2 - dv_k.dv_k >= 0, describes the same set with a non-concave
+function; measured on the 10-orbit truth keeping problem it needed 11-205 iterations depending
+on the start and stopped at totals up to 0.004 % above the sqrt form's, which took 5-20
+iterations from every start (notes/optimization.md). The reported Δv is always
+sum_k ||dv_k|| of the returned impulses. An optional per-impulse bound ``max_dv_kms`` is the
+upper bound of sigma_k. A tiny eps makes the curvature 1/eps where an optimal impulse is zero
+(measured: 500+ iterations for a 4-impulse HCW case whose last impulse vanishes), so eps is an
+NLP parameter and the solve has two stages: eps1 = 1e-3 of the warm start's total Δv, then
+eps2 = 1e-7 of stage 1's total from stage 1's point, with the impulses below 1 % of the total
+held at zero as long as their bound multipliers satisfy the primer-vector condition
+|lambda| <= 1 (then a zero impulse is optimal for the non-smooth problem; otherwise it is freed
+and the stage repeated). Same 4-impulse case: 40 iterations, exact zero impulse.
+
+Requirements after the last impulse (keeping) or at the end (reconfiguration):
+
+- ``energy_match`` (Keplerian models): deputy minus chief Keplerian energy = 0 right after the
+  last impulse (book Eq. 4.37, exact two-body energies of the model's chief and deputy).
+- ``no_drift``: zero least-squares slope of the per-orbit time means of y over the
+  ``drift_orbits`` whole orbits that follow the last impulse (the along-track secular drift in
+  the model, the estimator of :func:`formopt.metrics.along_track_drift`; the window may reach
+  past the horizon when the last impulse is late: a slope needs two orbits).
+- ``box``: |r(t_j) - r_ref(t_j)| <= tolerance_km at ``samples_per_orbit`` uniform samples of
+  [t_keep, H], r_ref the reference relative orbit propagated in the model from the epoch and
+  t_keep the last impulse time (fixed times) or ``from_orbits`` (required with free times; the
+  impulses must come before it). Written as squared distances <= tol^2.
+- ``reconfiguration``: the LVLH state at the end of the horizon equals the target relative
+  orbit propagated in the model (6 equations).
+
+Transcription ``single`` chains the segments; ``multiple`` adds the LVLH state before each
+impulse as unknowns with continuity constraints (fixed times only: the chief's part of truth /
+nonlinear states at the nodes is then numeric).
+
+Scaling: positions by L (formation size), velocities and Δv by n L, energies by n^2 a L.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Optional, Sequence
+
+import casadi as ca
+import numpy as np
+
+from ..elements import Chief
+from ..models import get_model
+from ..propagate import integrate
+from .ipopt import DEFAULT_SOLVER, NLPSolver, SolveResult, cached_solver, load_solver_config
+from .lvlh_sx import ModelMaps
+from .shooting import DEFAULT_STEPS, Flow, lsq_slope, numeric, orbit_means, scales
+from .transcription import rk4_chain
+
+REQUIREMENTS = ("energy_match", "no_drift", "box")
+EPIGRAPHS = ("sqrt", "square")
+EPIGRAPH_EPS = 1e-8  # smoothing of the sqrt epigraph, in units of n L (bias <= EPIGRAPH_EPS n L per impulse)
+
+
+@dataclass
+class Requirement:
+    type: str                      # energy_match | no_drift | box | reconfiguration
+    tolerance_km: float = 0.0      # box
+    samples_per_orbit: int = 20    # box samples
+    from_orbits: Optional[float] = None  # box: keep from this time (required with free times)
+    drift_orbits: Optional[int] = None   # no_drift window (default max(2, whole orbits left))
+
+
+@dataclass
+class ImpulsePlan:
+    count: int
+    times_orbits: Optional[list] = None
+    free_times: bool = False
+    window_orbits: Optional[tuple] = None  # (t_min, t_max) for free times, default (0, horizon)
+    min_gap_orbits: float = 0.0
+
+
+@dataclass
+class ImpulsiveOutcome:
+    """Optimized impulses for one deputy and what the model says about them."""
+
+    times_s: np.ndarray            # (K,) s from the epoch
+    s_values: np.ndarray           # (K,) model independent variable at the impulses
+    dv_kms: np.ndarray             # (K, 3) LVLH
+    total_dv_kms: float
+    solve: SolveResult
+    model_residual: dict = field(default_factory=dict)
+    formulation: str = ""
+
+
+def _vecs(w, K):
+    return [w[3 * k : 3 * k + 3] for k in range(K)]
+
+
+class DeputyTranscription:
+    """Symbolic pieces of the impulsive problem for one deputy (used alone or stacked for a
+    joint multi-deputy NLP). See the module docstring for the formulation."""
+
+    def __init__(self, maps: ModelMaps, kind: str, horizon_orbits: float, plan: ImpulsePlan,
+                 requirement: Requirement, steps_per_orbit: int, length_km: float, transcription: str = "single",
+                 max_dv_kms: Optional[float] = None, separation_samples_per_orbit: int = 0, tag: str = "d",
+                 epigraph: str = "sqrt", eps_sym=None):
+        self.eps_sym = eps_sym
+        self.maps, self.kind, self.H, self.plan, self.req = maps, kind, float(horizon_orbits), plan, requirement
+        self.spo = int(steps_per_orbit)
+        self.L = float(length_km)
+        self.sc = scales(maps, self.L)
+        self.vs = self.L * maps.n
+        self.K = int(plan.count)
+        self.transcription = transcription
+        self.max_dv = max_dv_kms
+        self.tag = tag
+        if epigraph not in EPIGRAPHS:
+            raise ValueError(f"epigraph must be one of {EPIGRAPHS}, got {epigraph!r}")
+        self.epigraph = epigraph
+        Ts = maps.s_per_orbit()
+        self.Ts = Ts
+        self.s0 = maps.s0
+        self.s_end = self.s0 + self.H * Ts
+        if transcription == "multiple" and plan.free_times:
+            raise ValueError("multiple shooting of impulsive problems needs fixed impulse times")
+        self.flow = Flow(maps)
+        self.sep_spo = int(separation_samples_per_orbit)
+        self._build()
+
+    # ---------------------------------------------------------------- helpers
+    def _n_steps(self, length_orbits: float) -> int:
+        return max(2, int(math.ceil(self.spo * length_orbits - 1e-9)))
+
+    def _segment(self, X, s_a, S, n):
+        """(end state, LVLH nodes, node s values) of an n-step segment of length S from s_a."""
+        Xn = rk4_chain(self.maps.model, n)(X, ca.DM.zeros(3), self.maps.p, s_a, S)
+        s_nodes = s_a + S * ca.DM(np.arange(n + 1) / n)
+        return Xn[:, -1], Xn, s_nodes
+
+    def _lvlh(self, X, s):
+        return self.flow.lvlh_fn()(X, s)
+
+    # ---------------------------------------------------------------- build
+    def _build(self) -> None:
+        maps, K, plan, req = self.maps, self.K, self.plan, self.req
+        xg = ca.MX.sym(f"xg_{self.tag}", 6)
+        w_dv = ca.MX.sym(f"dv_{self.tag}", 3 * K)
+        w_sig = ca.MX.sym(f"sig_{self.tag}", K)
+        pars = [xg]
+        variables = [w_dv, w_sig]
+        lbx = [-np.inf] * (3 * K) + [0.0] * K
+        ubx = [np.inf] * (3 * K) + [(self.max_dv / self.vs) if self.max_dv else np.inf] * K
+        g, lbg, ubg = [], [], []
+        tau = None
+        if plan.free_times:
+            tau = ca.MX.sym(f"tau_{self.tag}", K)
+            variables.append(tau)
+            t_min, t_max = plan.window_orbits or (0.0, self.H)
+            lbx += [t_min] * K
+            ubx += [t_max] * K
+            for k in range(K - 1):
+                g.append(tau[k + 1] - tau[k])
+                lbg.append(plan.min_gap_orbits)
+                ubg.append(np.inf)
+            s_imp = [self.s0 + self.Ts * tau[k] for k in range(K)]
+            self.window = (t_min, t_max)
+        else:
+            times = list(plan.times_orbits)
+            s_imp = [self.s0 + self.Ts * t for t in times]
+        dvs = [v * self.vs for v in _vecs(w_dv, K)]
+        # epigraph of |dv_k| (scaled units)
+        eps = self.eps_sym if self.eps_sym is not None else EPIGRAPH_EPS
+        for k in range(K):
+            d = _vecs(w_dv, K)[k]
+            if self.epigraph == "square":
+                g.append(w_sig[k] ** 2 - ca.dot(d, d))
+            else:
+                g.append(w_sig[k] - ca.sqrt(ca.dot(d, d) + eps**2) + eps)
+            lbg.append(0.0)
+            ubg.append(np.inf)
+        f = ca.sum1(w_sig)
+        # trajectory
+        X = maps.to_model(xg, self.s0)
+        s_prev = self.s0
+        self.sep_nodes = []  # (s value, position expr) for joint separation constraints
+        node_vars = []
+        cps = self._chief_at_impulses() if self.transcription == "multiple" else None
+        for k in range(K):
+            if plan.free_times:
+                n = self._n_steps(self.window[1] if k == 0 else self.window[1] - self.window[0])
+                S = s_imp[k] - s_prev
+                Xe, Xn, sn = self._segment(X, s_prev, S, n)
+                X = Xe
+            else:
+                length = (s_imp[k] - s_prev) / self.Ts
+                if length > 1e-12:
+                    n = self._n_steps(length)
+                    Xe, Xn, sn = self._segment(X, s_prev, s_imp[k] - s_prev, n)
+                    self._collect_sep(Xn, sn, n, length)
+                    X = Xe
+            if self.transcription == "multiple" and (k > 0 or plan.times_orbits[0] > 0):
+                # node: the LVLH state before impulse k as an unknown + continuity
+                xi = ca.MX.sym(f"xi_{self.tag}_{k}", 6)
+                node_vars.append(xi)
+                variables.append(xi)
+                lbx += [-np.inf] * 6
+                ubx += [np.inf] * 6
+                Lend = self._lvlh(X, s_imp[k])
+                g.append(Lend / ca.DM(self.sc) - xi)
+                lbg += [0.0] * 6
+                ubg += [0.0] * 6
+                X = maps.to_model(xi * ca.DM(self.sc), s_imp[k], None if cps is None else ca.DM(cps[k]))
+            X = maps.apply_dv(X, dvs[k], s_imp[k])
+            s_prev = s_imp[k]
+        self.node_vars = node_vars
+        X_last, s_last = X, s_prev
+        self.X_last_expr = X_last
+        # requirement
+        params_extra = []
+        if self.kind == "reconfiguration":
+            xT = ca.MX.sym(f"xT_{self.tag}", 6)  # target LVLH state at the end of the horizon
+            params_extra.append(xT)
+            Xend = self._propagate_to_end(X_last, s_last)
+            g.append((self._lvlh(Xend, self.s_end) - xT) / ca.DM(self.sc))
+            lbg += [0.0] * 6
+            ubg += [0.0] * 6
+            self.formulation = "end state = target relative orbit propagated in the model (6 equations)"
+        elif req.type == "energy_match":
+            dE = maps.energy_difference(X_last, s_last)
+            if dE is None:
+                raise ValueError(f"energy_match needs a Keplerian model, got {maps.name}")
+            Escale = maps.n**2 * maps.chief.a * self.L
+            g.append(dE / Escale)
+            lbg.append(0.0)
+            ubg.append(0.0)
+            self.formulation = "deputy Keplerian energy = chief's after the last impulse (book Eq. 4.37)"
+        elif req.type == "no_drift":
+            M = self.drift_orbits()
+            Xn = rk4_chain(maps.model, M * self.spo)(X_last, ca.DM.zeros(3), maps.p, s_last, M * self.Ts)
+            sn = s_last + self.Ts * ca.DM(np.arange(M * self.spo + 1) / self.spo)
+            Ln = self.flow.lvlh_fn().map(M * self.spo + 1)(Xn, sn.T)
+            means = orbit_means(Ln, sn, maps, self.spo, M, rows=(1,))[1]
+            g.append(lsq_slope(means) / self.L)
+            lbg.append(0.0)
+            ubg.append(0.0)
+            self.formulation = f"zero slope of the per-orbit mean of y over {M} orbits after the last impulse"
+        elif req.type == "box":
+            t_keep = self.keep_from()
+            if plan.free_times:
+                n = self._n_steps(max(t_keep - self.window[0], 1e-3))
+                Xk, _, _ = self._segment(X_last, s_last, self.s0 + t_keep * self.Ts - s_last, n)
+            else:
+                Xk = X_last
+            span = self.H - t_keep
+            nsamp = max(1, int(math.ceil(req.samples_per_orbit * span - 1e-9)))
+            q = max(1, int(math.ceil(self.spo * span / nsamp - 1e-9)))
+            n = nsamp * q
+            s_keep = self.s0 + t_keep * self.Ts
+            Xn = rk4_chain(maps.model, n)(Xk, ca.DM.zeros(3), maps.p, s_keep, span * self.Ts)
+            sn = s_keep + span * self.Ts * ca.DM(np.arange(n + 1) / n)
+            idx = list(range(0, n + 1, q))
+            Ls = self.flow.lvlh_fn().map(len(idx))(Xn[:, idx], sn[idx].T)
+            rref = ca.MX.sym(f"rref_{self.tag}", 3, len(idx))
+            params_extra.append(ca.vec(rref))
+            self.box_s = np.array(sn[idx]).ravel()
+            d = Ls[0:3, :] - rref
+            for j in range(len(idx)):
+                g.append(ca.sumsqr(d[:, j]) / self.L**2)
+                lbg.append(-np.inf)
+                ubg.append((req.tolerance_km / self.L) ** 2)
+            self.formulation = (f"|r - r_ref| <= {req.tolerance_km:g} km at {len(idx)} samples of "
+                                f"[{t_keep:g}, {self.H:g}] orbits")
+        else:
+            raise ValueError(f"unknown requirement {req.type!r}")
+        self.x_vars = ca.vertcat(*variables)
+        self.p_vars = ca.vertcat(*pars, *params_extra)
+        self.f = f
+        self.g = ca.vertcat(*g) if g else ca.MX(0, 1)
+        self.lbx, self.ubx = np.array(lbx, float), np.array(ubx, float)
+        self.lbg, self.ubg = np.array(lbg, float), np.array(ubg, float)
+        self.tau = tau
+        self.s_imp_expr = ca.vertcat(*[ca.MX(s) if not isinstance(s, ca.MX) else s for s in s_imp])
+        self.dv_expr = ca.horzcat(*dvs).T
+
+    def drift_orbits(self) -> int:
+        if self.req.drift_orbits:
+            return int(self.req.drift_orbits)
+        if self.plan.free_times:
+            return 2
+        rest = self.H - max(self.plan.times_orbits)
+        return max(2, int(math.floor(rest + 1e-9)))
+
+    def keep_from(self) -> float:
+        if self.req.from_orbits is not None:
+            return float(self.req.from_orbits)
+        if self.plan.free_times:
+            raise ValueError("box with free_times needs requirement.from_orbits")
+        return float(max(self.plan.times_orbits))
+
+    def _propagate_to_end(self, X, s_last):
+        if self.plan.free_times:
+            n = self._n_steps(self.H - self.window[0])
+            Xe, _, _ = self._segment(X, s_last, self.s_end - s_last, n)
+            return Xe
+        length = (self.s_end - s_last) / self.Ts
+        if length <= 1e-12:
+            return X
+        n = self._n_steps(length)
+        Xe, Xn, sn = self._segment(X, s_last, self.s_end - s_last, n)
+        self._collect_sep(Xn, sn, n, length)
+        return Xe
+
+    def _collect_sep(self, Xn, sn, n, length):
+        if not self.sep_spo:
+            return
+        q = max(1, int(round(n / max(1, self.sep_spo * length))))
+        for j in range(0, n + 1, q):
+            self.sep_nodes.append((float(sn[j]), self._lvlh(Xn[:, j], sn[j])[0:3]))
+
+    def _chief_at_impulses(self):
+        """Numeric chief part at each fixed impulse time (truth, nonlinear), from the same RK4
+        segments as the NLP, so that LVLH nodes are consistent."""
+        maps = self.maps
+        if not maps.has_chief_part:
+            return None
+        X = numeric(maps.to_model(ca.DM.zeros(6), self.s0))
+        out = []
+        s_prev = self.s0
+        for t in self.plan.times_orbits:
+            s = self.s0 + t * self.Ts
+            length = (s - s_prev) / self.Ts
+            if length > 1e-12:
+                X = np.array(rk4_chain(maps.model, self._n_steps(length))(X, ca.DM.zeros(3), maps.p, s_prev, s - s_prev)[:, -1]).ravel()
+            out.append(np.array(maps.chief_split(ca.DM(X))).ravel())
+            s_prev = s
+        return out
+
+    # ---------------------------------------------------------------- numeric parameters
+    def reference_positions(self, x_ref_lvlh) -> np.ndarray:
+        """Reference relative orbit (box) at the sample nodes, propagated in the model with the
+        same RK4 steps, as the flat parameter block (3 * n_samples)."""
+        return self._model_states_at(x_ref_lvlh, self.box_s)[:, :3].T.ravel(order="F")
+
+    def target_at_end(self, x_target_lvlh) -> np.ndarray:
+        return self._model_states_at(x_target_lvlh, np.array([self.s_end]))[0]
+
+    def _model_states_at(self, x_lvlh, s_values, full: bool = False) -> np.ndarray:
+        """LVLH (or, with full, model) states (m, 6 | nx) of a coasting deputy at increasing
+        s_values, from its LVLH state at the epoch, with this transcription's RK4 steps."""
+        maps = self.maps
+        X = numeric(maps.to_model(ca.DM(np.asarray(x_lvlh, float)), self.s0))
+        out = []
+        s_prev = self.s0
+        for s in s_values:
+            length = (s - s_prev) / self.Ts
+            if length > 1e-12:
+                X = np.array(rk4_chain(maps.model, self._n_steps(length))(X, ca.DM.zeros(3), maps.p, s_prev, s - s_prev)[:, -1]).ravel()
+            out.append(X.copy() if full else np.array(self._lvlh(X, s)).ravel())
+            s_prev = s
+        return np.array(out)
+
+    def _model_state_full(self, x_lvlh, s) -> np.ndarray:
+        return self._model_states_at(x_lvlh, np.array([s]), full=True)[0]
+
+    def parameters(self, x_given, x_target=None, x_reference=None) -> np.ndarray:
+        parts = [np.asarray(x_given, float)]
+        if self.kind == "reconfiguration":
+            parts.append(self.target_at_end(x_target))
+        elif self.req.type == "box":
+            parts.append(self.reference_positions(x_reference))
+        return np.concatenate(parts)
+
+    def initial_guess(self, x_given, dv_guess: Optional[np.ndarray] = None, times_guess: Optional[Sequence[float]] = None) -> np.ndarray:
+        """Scaled warm start: dv_guess (K, 3) km/s, epigraph sigma = |dv| (plus a small margin),
+        free times from times_guess (orbits) or spread uniformly; nodes by a forward pass."""
+        K = self.K
+        dv = np.zeros((K, 3)) if dv_guess is None else np.asarray(dv_guess, float).reshape(K, 3)
+        z = (dv / self.vs).ravel()
+        sig = np.linalg.norm(dv, axis=1) / self.vs
+        sig = np.maximum(sig * (1 + 1e-6), 1e-6)
+        w = [z, sig]
+        if self.plan.free_times:
+            if times_guess is None:
+                a, b = self.window
+                times_guess = a + (b - a) * (np.arange(K) + 0.5) / K
+            w.append(np.asarray(times_guess, float))
+        if self.node_vars:
+            w.append(self._forward_nodes(x_given, dv))
+        return np.concatenate(w)
+
+    def _forward_nodes(self, x_given, dv) -> np.ndarray:
+        maps = self.maps
+        X = numeric(maps.to_model(ca.DM(np.asarray(x_given, float)), self.s0))
+        s_prev = self.s0
+        nodes = []
+        cps = self._chief_at_impulses()
+        for k, t in enumerate(self.plan.times_orbits):
+            s = self.s0 + t * self.Ts
+            length = (s - s_prev) / self.Ts
+            if length > 1e-12:
+                X = np.array(rk4_chain(maps.model, self._n_steps(length))(X, ca.DM.zeros(3), maps.p, s_prev, s - s_prev)[:, -1]).ravel()
+            if k > 0 or self.plan.times_orbits[0] > 0:
+                nodes.append(np.array(self._lvlh(X, s)).ravel() / self.sc)
+            X = numeric(maps.apply_dv(ca.DM(X), ca.DM(dv[k]), s))
+            s_prev = s
+        return np.concatenate(nodes) if nodes else np.zeros(0)
+
+    def unpack(self, w) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(s values, times in s, dv (K, 3) km/s) from a solution vector of this deputy."""
+        K = self.K
+        dv = np.asarray(w[: 3 * K], float).reshape(K, 3) * self.vs
+        if self.plan.free_times:
+            # Ipopt may step outside bounds by its bound relaxation (1e-8 relative): clip
+            tau = np.clip(np.asarray(w[4 * K : 5 * K], float), *self.window)
+        else:
+            tau = np.asarray(self.plan.times_orbits, float)
+        s = self.s0 + self.Ts * tau
+        t = np.array([self.maps.t_of_s(v) for v in s])
+        return s, t, dv
+
+
+class ImpulsiveNLP:
+    """The impulsive NLP for one or several deputies (joint: common separation constraints).
+
+    Built once; :meth:`solve` takes the deputies' given states (and targets / references)."""
+
+    def __init__(self, maps: ModelMaps, kind: str, horizon_orbits: float, plan: ImpulsePlan, requirement: Requirement,
+                 steps_per_orbit: Optional[int] = None, length_km: float = 1.0, transcription: str = "single",
+                 max_dv_kms: Optional[float] = None, n_deputies: int = 1, min_separation_km: Optional[float] = None,
+                 separation_samples_per_orbit: int = 20, solver: str = DEFAULT_SOLVER, epigraph: str = "sqrt"):
+        spo = int(steps_per_orbit or DEFAULT_STEPS.get(maps.name, 200))
+        sep = separation_samples_per_orbit if (n_deputies > 1 and min_separation_km) else 0
+        if sep and plan.free_times:
+            raise ValueError("joint separation constraints need fixed impulse times")
+        self.eps = ca.MX.sym("eps")
+        self.parts = [DeputyTranscription(maps, kind, horizon_orbits, plan, requirement, spo, length_km, transcription,
+                                          max_dv_kms, sep, tag=f"d{i}", epigraph=epigraph, eps_sym=self.eps)
+                      for i in range(n_deputies)]
+        self.maps = maps
+        self.min_sep = min_separation_km
+        x = ca.vertcat(*[p.x_vars for p in self.parts])
+        pp = ca.vertcat(*[p.p_vars for p in self.parts], self.eps)
+        f = sum(p.f for p in self.parts)
+        g = [p.g for p in self.parts]
+        lbg = [p.lbg for p in self.parts]
+        ubg = [p.ubg for p in self.parts]
+        self.n_sep = 0
+        if sep:
+            L = length_km
+            for i in range(n_deputies):
+                for j in range(i + 1, n_deputies):
+                    A, B = self.parts[i].sep_nodes, self.parts[j].sep_nodes
+                    for (sa, ra), (sb, rb) in zip(A, B):
+                        assert abs(sa - sb) < 1e-9
+                        g.append(ca.sumsqr(ra - rb) / L**2)
+                        lbg.append(np.array([(min_separation_km / L) ** 2]))
+                        ubg.append(np.array([np.inf]))
+                        self.n_sep += 1
+        self.g = ca.vertcat(*g)
+        self.lbg = np.concatenate(lbg)
+        self.ubg = np.concatenate(ubg)
+        self.lbx = np.concatenate([p.lbx for p in self.parts])
+        self.ubx = np.concatenate([p.ubx for p in self.parts])
+        self.sizes = [int(p.x_vars.numel()) for p in self.parts]
+        self.epigraph = epigraph
+        self.formulation = self.parts[0].formulation
+        cfg = load_solver_config(solver)
+        self.solver = NLPSolver(x, f, self.g, p=pp, config=cfg, name=f"impulsive_{maps.name}")
+        self._sep_fn = None
+        if self.n_sep:
+            self._sep_fn = ca.Function("sep", [x, pp], [self.g[-self.n_sep:]])
+        self._x, self._p = x, pp
+
+    def _dv_index(self):
+        """[(part, impulse k, indices of dv_k (3) and sigma_k in the stacked decision vector)]."""
+        out, off = [], 0
+        for i, p in enumerate(self.parts):
+            for k in range(p.K):
+                out.append((i, k, [off + 3 * k + j for j in range(3)], off + 3 * p.K + k))
+            off += self.sizes[i]
+        return out
+
+    def _solve_smoothed(self, w0, pv0) -> SolveResult:
+        """Two-stage solve of the sqrt epigraph (module docstring): eps1 = 1e-3 dv_ref0 (the warm
+        start's total scaled Δv, 1e-2 n L if zero), then eps2 = 1e-7 dv_ref1 (stage 1's total)
+        from stage 1's point, with the impulses below 1e-2 dv_ref1 fixed at zero as long as their
+        bound multipliers satisfy the primer condition |lambda| <= 1 (then a zero impulse is
+        optimal for the non-smooth problem; an impulse that violates it is freed again)."""
+        idx = self._dv_index()
+        ref = sum(float(np.linalg.norm(w0[d])) for _, _, d, _ in idx)
+        ref = ref if ref > 1e-9 else 1e-2
+        stages = []
+        if self.epigraph == "square":
+            return self.solver.solve(w0, p=np.concatenate([pv0, [0.0]]), lbx=self.lbx, ubx=self.ubx, lbg=self.lbg, ubg=self.ubg)
+        res = self.solver.solve(w0, p=np.concatenate([pv0, [1e-3 * ref]]), lbx=self.lbx, ubx=self.ubx, lbg=self.lbg, ubg=self.ubg)
+        stages.append({"eps": 1e-3 * ref, "status": res.status, "iterations": res.iterations})
+        iters, t_wall = res.iterations, res.wall_s
+        if not res.success:
+            res.stages = stages
+            return res
+        x1 = res.x.copy()
+        ref1 = sum(float(np.linalg.norm(x1[d])) for _, _, d, _ in idx)
+        ref = ref1 if ref1 > 1e-9 else ref
+        small = [(d, s) for _, _, d, s in idx if np.linalg.norm(x1[d]) < 1e-2 * ref]
+        fixed = list(small)
+        for attempt in range(4):
+            lbx, ubx, w = self.lbx.copy(), self.ubx.copy(), x1.copy()
+            for d, s in fixed:
+                lbx[d] = ubx[d] = 0.0
+                w[d] = 0.0
+                lbx[s] = ubx[s] = w[s] = 0.0
+            r2 = self.solver.solve(w, p=np.concatenate([pv0, [1e-7 * ref]]), lbx=lbx, ubx=ubx, lbg=self.lbg, ubg=self.ubg)
+            iters += r2.iterations
+            t_wall += r2.wall_s
+            stages.append({"eps": 1e-7 * ref, "fixed_zero_impulses": len(fixed), "status": r2.status, "iterations": r2.iterations})
+            if not r2.success:
+                if fixed:
+                    fixed = []
+                    continue
+                break
+            # primer check for the impulses held at zero: |lambda_dv| <= 1 (scaled units)
+            viol = [(d, s) for d, s in fixed if np.linalg.norm(r2.lam_x[d]) > 1.0 + 1e-6]
+            if fixed:
+                stages[-1]["max_primer_at_zero_impulses"] = float(max(np.linalg.norm(r2.lam_x[d]) for d, _ in fixed))
+            if viol:
+                fixed = [f for f in fixed if f not in viol]
+                continue
+            # impulses that became small only in this stage: hold them at zero too, and re-check
+            ref2 = sum(float(np.linalg.norm(r2.x[d])) for _, _, d, _ in idx)
+            new = [(d, s) for _, _, d, s in idx if (d, s) not in fixed and np.linalg.norm(r2.x[d]) < 1e-2 * ref2]
+            if not new:
+                break
+            fixed = fixed + new
+            x1 = r2.x.copy()
+        res = r2  # a stage-2 failure is a failure (its point is kept for debugging)
+        res.iterations = iters
+        res.wall_s = t_wall
+        res.stages = stages
+        return res
+
+    def solve(self, x_given: Sequence, dv_guess: Sequence, targets=None, references=None, times_guess=None):
+        n = len(self.parts)
+        targets = targets or [None] * n
+        references = references or [None] * n
+        times_guess = times_guess or [None] * n
+        w0 = np.concatenate([p.initial_guess(x_given[i], dv_guess[i], times_guess[i]) for i, p in enumerate(self.parts)])
+        pv0 = np.concatenate([p.parameters(x_given[i], targets[i], references[i]) for i, p in enumerate(self.parts)])
+        res = self._solve_smoothed(w0, pv0)
+        outs = []
+        off = 0
+        for i, p in enumerate(self.parts):
+            w = res.x[off : off + self.sizes[i]]
+            off += self.sizes[i]
+            s, t, dv = p.unpack(w)
+            outs.append(ImpulsiveOutcome(times_s=t, s_values=s, dv_kms=dv, total_dv_kms=float(np.sum(np.linalg.norm(dv, axis=1))),
+                                         solve=res, formulation=p.formulation))
+        sep = None
+        if self._sep_fn is not None:
+            sep = float(np.sqrt(np.min(np.array(self._sep_fn(res.x, np.concatenate([pv0, [0.0]]))).ravel())) * self.parts[0].L)
+        return outs, res, sep
+
+
+def impulsive_solver(maps: ModelMaps, **kw) -> ImpulsiveNLP:
+    """A cached :class:`ImpulsiveNLP` (one build per model, chief and structure)."""
+    def norm(v):
+        if isinstance(v, (list, tuple, np.ndarray)):
+            return tuple(norm(a) for a in v)
+        if hasattr(v, "__dataclass_fields__"):
+            return tuple((k, norm(getattr(v, k))) for k in v.__dataclass_fields__)
+        return v
+    key = ("impulsive", maps.name, id(maps.model), tuple(np.round(maps.chief.r, 9)), tuple(np.round(maps.chief.v, 12)),
+           maps.rate, tuple(sorted((k, norm(v)) for k, v in kw.items())))
+    return cached_solver(key, lambda: ImpulsiveNLP(maps, **kw))
+
+
+# --------------------------------------------------------------------------- truth flight
+@dataclass
+class Flight:
+    """A deputy flown with impulses in a model: samples and the state after the last impulse."""
+
+    t: np.ndarray              # (N,) s
+    lvlh: np.ndarray           # (N, 6)
+    X: np.ndarray              # (N, nx) model states
+    t_last: float              # time of the last impulse (0 if none)
+    after_last_lvlh: np.ndarray
+    after_last_X: np.ndarray
+    tail_t: np.ndarray         # uniform samples from t_last (whole orbits) for drift estimates
+    tail_lvlh: np.ndarray
+    tail_X: np.ndarray
+
+
+def fly(model_name: str, chief: Chief, x0_lvlh, impulses: Sequence[tuple[float, np.ndarray]], t_end_s: float,
+        tail_orbits: int = 2, samples_per_orbit: int = 100, rate: str = "exact") -> Flight:
+    """Propagate a deputy with impulses [(t_s, dv_kms LVLH), ...] in a time-domain model (truth by
+    default) with cvodes (formopt.propagate.integrate), to t_end_s and over ``tail_orbits`` whole
+    orbits after the last impulse (the window of the drift estimate). LVLH impulses are rotated to
+    ECI with the chief's LVLH axes at the impulse (:meth:`ModelMaps.apply_dv`)."""
+    model = get_model(model_name, rate=rate) if model_name == "truth" else get_model(model_name)
+    if model.independent != "t":
+        raise ValueError("fly() integrates time-domain models")
+    maps = ModelMaps(model, chief, rate)
+    T = chief.period
+    imps = sorted([(float(t), np.asarray(dv, float)) for t, dv in impulses], key=lambda a: a[0])
+    X = numeric(maps.to_model(ca.DM(np.asarray(x0_lvlh, float)), 0.0))
+    ts, Xs = [np.array([0.0])], [X[None, :]]
+    t_prev = 0.0
+    for t, dv in imps:
+        if t > t_prev + 1e-9:
+            n = max(3, int(math.ceil(samples_per_orbit * (t - t_prev) / T)) + 1)
+            seg = integrate(model, chief, X, t_prev, t, n)
+            ts.append(np.linspace(t_prev, t, n)[1:])
+            Xs.append(seg[1:])
+            X = seg[-1]
+        X = numeric(maps.apply_dv(ca.DM(X), ca.DM(dv), t))
+        ts.append(np.array([t]))
+        Xs.append(X[None, :])
+        t_prev = t
+    t_last, X_last = t_prev, X.copy()
+    if t_end_s > t_prev + 1e-9:
+        n = max(3, int(math.ceil(samples_per_orbit * (t_end_s - t_prev) / T)) + 1)
+        seg = integrate(model, chief, X, t_prev, t_end_s, n)
+        ts.append(np.linspace(t_prev, t_end_s, n)[1:])
+        Xs.append(seg[1:])
+    t_all = np.concatenate(ts)
+    X_all = np.vstack(Xs)
+    L_all = model.to_lvlh(chief, t_all, X_all)
+    # tail: uniform samples over whole orbits after the last impulse
+    n_tail = tail_orbits * samples_per_orbit + 1
+    tail = integrate(model, chief, X_last, t_last, t_last + tail_orbits * T, n_tail)
+    tail_t = np.linspace(t_last, t_last + tail_orbits * T, n_tail)
+    return Flight(t=t_all, lvlh=L_all, X=X_all, t_last=t_last, after_last_lvlh=model.to_lvlh(chief, [t_last], X_last[None])[0],
+                  after_last_X=X_last, tail_t=tail_t, tail_lvlh=model.to_lvlh(chief, tail_t, tail), tail_X=tail)
+
+
+__all__ = ["Requirement", "ImpulsePlan", "ImpulsiveOutcome", "DeputyTranscription", "ImpulsiveNLP", "impulsive_solver",
+           "Flight", "fly", "REQUIREMENTS"]

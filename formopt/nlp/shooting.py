@@ -1,0 +1,413 @@
+"""Shooting NLPs for the deputy's initial relative state (the ``shooting`` design type).
+
+Decision: the components of the deputy's LVLH state at the epoch listed in ``free``
+(x, y, z: km; vx, vy, vz: km/s, rotating-frame rates), the others held at the given state.
+
+Formulation (and why):
+
+- Keplerian models (hcw, hcw2, nonlinear, th, th2; truth with J2 = 0): the relative orbit closes
+  after N = ``horizon_orbits`` chief periods, x(N T) = x(0) in LVLH (6 equations). A closed orbit
+  of a Keplerian chief and deputy exists exactly (equal energies, book Eq. 4.37), so the
+  equations are consistent; near a closed orbit their Jacobian has rank 1 (the monodromy matrix
+  minus I is rank one: one energy-like condition), which Ipopt's inertia correction handles
+  (measured: 2-6 iterations). For the TH models the period is 2 pi in the chief's true anomaly.
+- J2 models (truth, ss, ss2): there is no exact period (the chief itself is not periodic; the
+  relative orbit precesses), so closure x(NT) = x(0) has no solution in general. Instead the
+  *secular* drift is removed: with m_k the time mean of y over chief orbit k (k = 0..N-1,
+  trapezoid rule on the RK4 nodes: spectrally accurate for the periodic part), the
+  least-squares slope of m_k against k (the revolution-to-revolution change of the along-track
+  mean; the same estimator as :func:`formopt.metrics.along_track_drift`, which the truth check
+  applies) is constrained to zero. This is the quantity that grows without bound; the slow
+  rotation of the relative orbit by differential precession cannot be removed without changing
+  the requested geometry, so further secular terms are optional constraints
+  (``secular: [along_track, radial, cross_track]``: slope of the per-orbit mean of x, and of the
+  per-orbit mean of z^2, the cross-track amplitude squared). N >= 2 is needed for a slope; N = 2
+  orbits at 200 RK4 steps per orbit in truth keeps the thesis' deputies within 2-6 mm/orbit
+  over 30 orbits (see notes/optimization.md).
+- Objective: ``geometry`` = the weighted squared norm of x0 - x_given with positions scaled by a
+  length L (the formation size) and velocities by n L (weights default 1), i.e. the smallest
+  change of the requested geometry; or ``insertion_dv`` = |v0 - v_given|^2 (only velocity
+  components may be free): the smallest insertion impulse at the epoch. Squares give the same
+  minimiser as the norms and are smooth.
+
+Transcriptions: ``single`` (one RK4 chain over the horizon, or ``integrator="cvodes"``: a cvodes
+integrator with forward/adjoint sensitivities; expand is then off) and ``multiple`` (LVLH node
+states every 1/``nodes_per_orbit`` orbit as extra unknowns, with continuity constraints; for the
+truth and nonlinear models the chief's part of each node is the numeric RK4 chief state there).
+Both give the same optimum (tests/test_nlp_shooting.py).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Optional, Sequence
+
+import casadi as ca
+import numpy as np
+
+from ..propagate import integrator as cvodes_integrator
+from .ipopt import DEFAULT_SOLVER, NLPSolver, SolveResult, cached_solver, load_solver_config
+from .lvlh_sx import ModelMaps
+from .transcription import rk4_chain
+
+FREE_NAMES = ("x", "y", "z", "vx", "vy", "vz")
+SECULAR_TERMS = ("along_track", "radial", "cross_track")
+DEFAULT_STEPS = {"truth": 200, "nonlinear": 400, "hcw": 100, "hcw2": 100, "ss": 100, "ss2": 100, "th": 200, "th2": 200}
+
+
+# --------------------------------------------------------------------------- shared pieces
+def trapezoid_weights(n: int) -> np.ndarray:
+    """Weights of the trapezoid rule on n+1 uniform nodes over one interval, summing to 1."""
+    w = np.ones(n + 1)
+    w[0] = w[-1] = 0.5
+    return w / n
+
+
+def lsq_slope(values: Sequence) -> ca.MX:
+    """Least-squares slope of values[k] against k = 0..M-1 (M >= 2), a linear expression."""
+    M = len(values)
+    k = np.arange(M) - (M - 1) / 2.0
+    return sum(float(k[i]) * values[i] for i in range(M)) / float(np.sum(k**2))
+
+
+class Flow:
+    """Discrete flow maps of one model for NLPs: RK4 chains (default) or cvodes with sensitivities.
+
+    ``nodes(X0, s0, S, n)`` -> MX (nx, n+1): model states at n+1 uniform nodes of [s0, s0 + S]
+    (column 0 is X0). RK4 uses n steps (exact derivatives of the discrete map); cvodes returns
+    the n+1 samples of one adaptive integration (rtol = atol = ``tol``).
+    """
+
+    def __init__(self, maps: ModelMaps, method: str = "rk4", tol: float = 1e-10):
+        if method not in ("rk4", "cvodes"):
+            raise ValueError(f"integrator must be rk4 or cvodes, got {method!r}")
+        self.maps = maps
+        self.method = method
+        self.tol = tol
+        self._lvlh = None
+
+    def nodes(self, X0, s0, S, n: int, u=None):
+        model = self.maps.model
+        uu = ca.DM.zeros(3) if u is None else u
+        if self.method == "rk4":
+            return rk4_chain(model, int(n))(X0, uu, self.maps.p, s0, S)
+        I = cvodes_integrator(model, int(n) + 1, self.tol, self.tol)
+        xf = I(x0=X0, p=ca.vertcat(self.maps.p, uu, s0, S))["xf"]
+        return ca.horzcat(X0, xf)
+
+    def lvlh_fn(self) -> ca.Function:
+        """Function X (nx), s -> deputy LVLH (6), SX inside (mapped over node columns)."""
+        if self._lvlh is None:
+            X = ca.SX.sym("X", self.maps.nx)
+            s = ca.SX.sym("s")
+            self._lvlh = ca.Function("to_lvlh", [X, s], [self.maps.to_lvlh(X, s)])
+        return self._lvlh
+
+    def lvlh_nodes(self, Xn, s_nodes):
+        """LVLH states (6, m) of model-state columns Xn at the node values s_nodes (m,)."""
+        m = Xn.shape[1]
+        return self.lvlh_fn().map(m)(Xn, ca.DM(np.asarray(s_nodes, float)).T if not isinstance(s_nodes, (ca.MX, ca.SX)) else s_nodes)
+
+
+def orbit_means(L, s_nodes, maps: ModelMaps, n_per_orbit: int, n_orbits: int, rows=(1,), square=False):
+    """Per-orbit time means of LVLH rows over consecutive orbits sampled with n_per_orbit steps.
+
+    L: (6, n_orbits*n_per_orbit + 1) LVLH nodes; s_nodes: their independent-variable values
+    (numeric or symbolic row). Time weighting dt/ds makes the TH (true-anomaly) grids time means.
+    Returns {row: [mean_0, ..., mean_{n_orbits-1}]}.
+    """
+    w = trapezoid_weights(n_per_orbit)
+    out = {r: [] for r in rows}
+    for k in range(n_orbits):
+        a, b = k * n_per_orbit, (k + 1) * n_per_orbit + 1
+        if isinstance(s_nodes, (ca.MX, ca.SX)):
+            sk = s_nodes[a:b]
+        else:
+            sk = ca.DM(np.asarray(s_nodes, float)[a:b])
+        wk = ca.DM(w) * maps.dt_ds(sk)
+        denom = ca.sum1(wk)
+        for r in rows:
+            v = L[r, a:b].T
+            if square:
+                v = v**2
+            out[r].append(ca.dot(wk, v) / denom)
+    return out
+
+
+def numeric(expr) -> np.ndarray:
+    """A constant CasADi expression (DM, or SX/MX without symbols) as a flat numpy array."""
+    if isinstance(expr, (ca.SX, ca.MX)):
+        expr = ca.evalf(expr)
+    return np.array(ca.DM(expr)).ravel()
+
+
+def scales(maps: ModelMaps, length_km: float) -> np.ndarray:
+    """Scale of each LVLH component: L for positions, n L for velocities."""
+    L = float(length_km)
+    return np.array([L, L, L, L * maps.n, L * maps.n, L * maps.n])
+
+
+# --------------------------------------------------------------------------- shooting NLP
+@dataclass
+class ShootingOutcome:
+    """Optimized initial state and what the model says about it."""
+
+    x0_lvlh: np.ndarray
+    solve: SolveResult
+    model_residual: dict = field(default_factory=dict)
+    formulation: str = ""
+
+
+class ShootingNLP:
+    """Shooting NLP for one model and chief; built once, solved for any given state(s).
+
+    Parameters: ``maps`` (model + chief), ``horizon_orbits`` N, ``free`` components,
+    ``objective`` ("geometry" | "insertion_dv"), ``transcription`` ("single" | "multiple"),
+    ``integrator`` ("rk4" | "cvodes", single shooting only), ``steps_per_orbit`` (RK4 steps, or
+    cvodes samples for the per-orbit means), ``nodes_per_orbit`` (multiple shooting),
+    ``weights`` (6, geometry objective), ``secular`` (J2 models), ``closure`` (Keplerian:
+    "along_track" or "full"), ``length_km`` (the scale L), ``solver`` (config name).
+    ``n_deputies`` > 1 stacks one copy per deputy into a joint NLP, with
+    |r_i - r_j| >= ``min_separation_km`` for every pair at ``separation_samples_per_orbit``
+    uniform samples of the horizon.
+    """
+
+    def __init__(self, maps: ModelMaps, horizon_orbits: int = 1, free: Sequence[str] = ("vy",),
+                 objective: str = "geometry", transcription: str = "single", integrator: str = "rk4",
+                 steps_per_orbit: Optional[int] = None, nodes_per_orbit: int = 1,
+                 weights: Optional[Sequence[float]] = None, secular: Sequence[str] = ("along_track",),
+                 length_km: float = 1.0, solver: str = DEFAULT_SOLVER, cvodes_tol: float = 1e-10,
+                 closure: str = "along_track", n_deputies: int = 1, min_separation_km: Optional[float] = None,
+                 separation_samples_per_orbit: int = 20):
+        self.maps = maps
+        self.N = int(horizon_orbits)
+        self.free = [FREE_NAMES.index(c) for c in free]
+        self.objective = objective
+        self.transcription = transcription
+        self.integrator = integrator
+        self.spo = int(steps_per_orbit or DEFAULT_STEPS.get(maps.name, 200))
+        self.npo = int(nodes_per_orbit)
+        self.w = np.ones(6) if weights is None else np.asarray(weights, float)
+        self.secular = tuple(secular)
+        self.L = float(length_km)
+        self.sc = scales(maps, self.L)
+        self.keplerian = maps.keplerian
+        self.solver_name = solver
+        self.n_dep = int(n_deputies)
+        self.min_sep = min_separation_km
+        self.sep_spo = int(separation_samples_per_orbit)
+        if closure not in ("along_track", "full"):
+            raise ValueError(f"closure must be along_track or full, got {closure!r}")
+        if closure == "full" and len(self.free) < 6:
+            raise ValueError("closure 'full' (6 equations) needs all 6 components free")
+        self.closure = closure
+        if self.N < 1:
+            raise ValueError("horizon_orbits must be >= 1")
+        if not self.keplerian and self.N < 2:
+            raise ValueError("J2 models need horizon_orbits >= 2 (a slope of per-orbit means)")
+        if transcription == "multiple" and integrator != "rk4":
+            raise ValueError("multiple shooting uses RK4 segments")
+        if self.spo % self.npo:
+            raise ValueError("steps_per_orbit must be a multiple of nodes_per_orbit")
+        self.flow = Flow(maps, integrator, cvodes_tol)
+        self.s_nodes = maps.s0 + maps.s_per_orbit() * np.arange(self.N * self.spo + 1) / self.spo
+        self._build()
+
+    # ---------------------------------------------------------------- build
+    def _pieces(self, tag: str):
+        """Symbolic pieces for one deputy: (variables, given-state parameter, objective,
+        constraints, bounds, LVLH nodes (6, N spo + 1))."""
+        maps, N, spo, flow = self.maps, self.N, self.spo, self.flow
+        nf = len(self.free)
+        z = ca.MX.sym(f"z_{tag}", nf)
+        xg = ca.MX.sym(f"xg_{tag}", 6)
+        sc = ca.DM(self.sc)
+        dx = ca.MX.zeros(6)
+        for j, i in enumerate(self.free):
+            dx[i] = z[j] * self.sc[i]
+        x0 = xg + dx
+        s0 = maps.s0
+        Ts = maps.s_per_orbit()
+        g, lbg, ubg = [], [], []
+        variables = [z]
+        if self.transcription == "single":
+            Xn = flow.nodes(maps.to_model(x0, s0), s0, N * Ts, N * spo)
+            Ln = flow.lvlh_nodes(Xn, self.s_nodes)
+        else:
+            nseg = N * self.npo
+            m = spo // self.npo
+            seg_S = Ts / self.npo
+            cps = self._chief_nodes(nseg, m, seg_S)
+            xi = ca.MX.sym(f"xi_{tag}", 6, nseg - 1) if nseg > 1 else None
+            if xi is not None:
+                variables.append(ca.vec(xi))
+            cols = []
+            xs = x0
+            for k in range(nseg):
+                sk = s0 + k * seg_S
+                Xk = maps.to_model(xs, sk, None if cps is None else ca.DM(cps[k]))
+                Xseg = rk4_chain(maps.model, m)(Xk, ca.DM.zeros(3), maps.p, sk, seg_S)
+                Lseg = flow.lvlh_nodes(Xseg, sk + seg_S * np.arange(m + 1) / m)
+                cols.append(Lseg if k == nseg - 1 else Lseg[:, :-1])
+                if k < nseg - 1:
+                    xnext = xi[:, k] * sc
+                    g.append((Lseg[:, -1] - xnext) / sc)
+                    lbg += [0.0] * 6
+                    ubg += [0.0] * 6
+                    xs = xnext
+            Ln = ca.horzcat(*cols)
+        if self.keplerian:
+            if self.closure == "full":
+                g.append((Ln[:, -1] - x0) / sc)
+                lbg += [0.0] * 6
+                ubg += [0.0] * 6
+                self.formulation = f"closure x({N} T) = x(0) in LVLH (6 equations)"
+            else:
+                g.append((Ln[1, -1] - x0[1]) / self.L)
+                lbg.append(0.0)
+                ubg.append(0.0)
+                self.formulation = (f"along-track closure y({N} T) = y(0) (the secular direction of the rank-1 "
+                                    "closure map; the full 6-component residual is reported)")
+        else:
+            for term in self.secular:
+                if term == "along_track":
+                    g.append(lsq_slope(orbit_means(Ln, self.s_nodes, maps, spo, N, rows=(1,))[1]) / self.L)
+                elif term == "radial":
+                    g.append(lsq_slope(orbit_means(Ln, self.s_nodes, maps, spo, N, rows=(0,))[0]) / self.L)
+                elif term == "cross_track":
+                    g.append(lsq_slope(orbit_means(Ln, self.s_nodes, maps, spo, N, rows=(2,), square=True)[2]) / self.L**2)
+                else:
+                    raise ValueError(f"unknown secular term {term!r}")
+                lbg.append(0.0)
+                ubg.append(0.0)
+            names = {"along_track": "y", "radial": "x", "cross_track": "z^2"}
+            self.formulation = ("zero least-squares slope over %d orbits of the per-orbit time mean of %s"
+                                % (N, ", ".join(names[t] for t in self.secular)))
+        if self.objective == "geometry":
+            f = ca.sum1(ca.DM(self.w[self.free]) * z**2)
+        elif self.objective == "insertion_dv":
+            f = ca.sumsqr(z)
+        else:
+            raise ValueError(f"objective must be geometry or insertion_dv, got {self.objective!r}")
+        return ca.vertcat(*variables), xg, f, g, lbg, ubg, Ln
+
+    def _build(self) -> None:
+        xs, ps, fs, gs, lbg, ubg, Ls = [], [], 0, [], [], [], []
+        for i in range(self.n_dep):
+            x, xg, f, g, lo, hi, Ln = self._pieces(f"d{i}")
+            xs.append(x)
+            ps.append(xg)
+            fs = fs + f
+            gs += g
+            lbg += lo
+            ubg += hi
+            Ls.append(Ln)
+        self.n_sep = 0
+        if self.n_dep > 1 and self.min_sep:
+            q = max(1, self.spo // max(1, self.sep_spo))
+            idx = list(range(0, self.N * self.spo + 1, q))
+            for i in range(self.n_dep):
+                for j in range(i + 1, self.n_dep):
+                    for c in idx:
+                        gs.append(ca.sumsqr(Ls[i][0:3, c] - Ls[j][0:3, c]) / self.L**2)
+                        lbg.append((self.min_sep / self.L) ** 2)
+                        ubg.append(np.inf)
+                        self.n_sep += 1
+        self.sizes = [int(x.numel()) for x in xs]
+        x_all = ca.vertcat(*xs)
+        p_all = ca.vertcat(*ps)
+        gg = ca.vertcat(*gs)
+        self.lbg, self.ubg = np.array(lbg, float), np.array(ubg, float)
+        self.nz = len(self.free)
+        cfg = load_solver_config(self.solver_name)
+        expand = cfg.expand and self.integrator == "rk4"
+        self.solver = NLPSolver(x_all, fs, gg, p=p_all, config=cfg, expand=expand, name=f"shoot_{self.maps.name}")
+        self._eval = ca.Function("shoot_eval", [x_all, p_all], [ca.vertcat(*Ls), gg])
+
+    def _chief_nodes(self, nseg: int, m: int, seg_S: float):
+        """Numeric chief part of the model state at each multiple-shooting node (truth,
+        nonlinear), from the same RK4 segments the NLP uses (so continuity is exact)."""
+        maps = self.maps
+        if not maps.has_chief_part:
+            return None
+        seg = rk4_chain(maps.model, m)
+        X = numeric(maps.to_model(ca.DM.zeros(6), maps.s0))
+        out = []
+        for k in range(nseg):
+            out.append(np.array(maps.chief_split(ca.DM(X))).ravel())
+            X = np.array(seg(X, ca.DM.zeros(3), maps.p, maps.s0 + k * seg_S, seg_S)[:, -1]).ravel()
+        return out
+
+    # ---------------------------------------------------------------- solve
+    def initial_guess(self, x_given, x_warm=None) -> np.ndarray:
+        """Scaled decision vector from a warm-start state (only its free components are used);
+        multiple-shooting nodes from a forward pass of the warm start."""
+        xg = np.asarray(x_given, float)
+        xw = xg.copy() if x_warm is None else np.asarray(x_warm, float)
+        z0 = (xw - xg)[self.free] / self.sc[self.free]
+        if self.transcription == "multiple" and self.N * self.npo > 1:
+            return np.concatenate([z0, np.concatenate(self._forward_nodes(z0, xg))])
+        return z0
+
+    def _forward_nodes(self, z0, xg):
+        maps = self.maps
+        m = self.spo // self.npo
+        seg_S = maps.s_per_orbit() / self.npo
+        cps = self._chief_nodes(self.N * self.npo, m, seg_S)
+        x = np.array(xg, float).copy()
+        for j, i in enumerate(self.free):
+            x[i] += z0[j] * self.sc[i]
+        out = []
+        seg = rk4_chain(maps.model, m)
+        for k in range(self.N * self.npo - 1):
+            sk = maps.s0 + k * seg_S
+            Xm = numeric(maps.to_model(ca.DM(x), sk, None if cps is None else ca.DM(cps[k])))
+            Xe = seg(Xm, ca.DM.zeros(3), maps.p, sk, seg_S)[:, -1]
+            x = np.array(self.flow.lvlh_fn()(Xe, sk + seg_S)).ravel()
+            out.append(x / self.sc)
+        return out
+
+    def solve(self, x_given, x_warm=None) -> ShootingOutcome:
+        """Solve for one deputy (n_deputies = 1); see :meth:`solve_joint` for several."""
+        outs, _, _ = self.solve_joint([x_given], [x_warm])
+        return outs[0]
+
+    def solve_joint(self, x_given: Sequence, x_warm: Sequence) -> tuple[list, SolveResult, Optional[float]]:
+        """Solve for n_deputies given states (warm starts may be None). Returns
+        (outcomes, solve result, minimum sampled separation in km or None)."""
+        xgs = [np.asarray(x, float) for x in x_given]
+        w0 = np.concatenate([self.initial_guess(xgs[i], x_warm[i]) for i in range(self.n_dep)])
+        pv = np.concatenate(xgs)
+        res = self.solver.solve(w0, p=pv, lbg=self.lbg, ubg=self.ubg)
+        Lall, gv = self._eval(res.x, pv)
+        Lall = np.array(Lall)
+        outs, off = [], 0
+        for i in range(self.n_dep):
+            z = res.x[off : off + self.nz]
+            off += self.sizes[i]
+            x0 = xgs[i].copy()
+            for j, c in enumerate(self.free):
+                x0[c] += z[j] * self.sc[c]
+            Ln = Lall[6 * i : 6 * i + 6]
+            resid = {}
+            if self.keplerian:
+                resid["closure_residual_km"] = float(np.linalg.norm(Ln[:3, -1] - x0[:3]))
+                resid["closure_residual_kms"] = float(np.linalg.norm(Ln[3:, -1] - x0[3:]))
+            means = orbit_means(ca.DM(Ln), self.s_nodes, self.maps, self.spo, self.N, rows=(1,))[1]
+            if self.N >= 2:
+                resid["along_track_drift_m_per_orbit"] = float(lsq_slope([float(m) for m in means])) * 1e3
+            outs.append(ShootingOutcome(x0_lvlh=x0, solve=res, model_residual=resid, formulation=self.formulation))
+        sep = None
+        if self.n_sep:
+            sep = float(np.sqrt(np.min(np.array(gv).ravel()[-self.n_sep:])) * self.L)
+        return outs, res, sep
+
+
+def shooting_solver(maps: ModelMaps, **kw) -> ShootingNLP:
+    """A cached :class:`ShootingNLP` (one build per model, chief and structural options)."""
+    key = ("shooting", maps.name, id(maps.model), tuple(np.round(maps.chief.r, 9)), tuple(np.round(maps.chief.v, 12)),
+           maps.rate, tuple(sorted((k, tuple(v) if isinstance(v, (list, tuple, np.ndarray)) else v) for k, v in kw.items())))
+    return cached_solver(key, lambda: ShootingNLP(maps, **kw))
+
+
+__all__ = ["ShootingNLP", "ShootingOutcome", "shooting_solver", "Flow", "orbit_means", "lsq_slope",
+           "trapezoid_weights", "scales", "FREE_NAMES", "SECULAR_TERMS", "DEFAULT_STEPS"]

@@ -1,0 +1,102 @@
+"""Figures of a run, drawn with matplotlib's non-interactive Agg backend (never opens a window).
+
+- ``orbit_figure``: 3-D relative orbit of every deputy with its xy, xz and yz projections (km);
+- ``errors_figure``: per-axis position error against a desired/reference orbit over time, one
+  panel per axis, the along-track drift per orbit in the legend (Ginn Fig. 4.8, 5.5-5.8 style);
+- ``dv_figure``: Δv per strategy (analytical methods vs optimized) with the truth drift per orbit
+  written beside each bar.
+Each function takes plain arrays and a path and writes one PNG.
+"""
+from __future__ import annotations
+
+import textwrap
+from pathlib import Path
+from typing import Sequence
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+DPI = 110
+
+
+def orbit_figure(path: Path, series: Sequence[dict], title: str) -> None:
+    """series: [{"label", "lvlh": (N, 6) km}], optionally {"style": "--"}."""
+    fig = plt.figure(figsize=(11, 9))
+    ax3 = fig.add_subplot(2, 2, 1, projection="3d")
+    axes = [fig.add_subplot(2, 2, k) for k in (2, 3, 4)]
+    pairs = [(1, 0, "y along-track [km]", "x radial [km]"), (0, 2, "x radial [km]", "z cross-track [km]"),
+             (1, 2, "y along-track [km]", "z cross-track [km]")]
+    for s in series:
+        X = np.asarray(s["lvlh"])
+        style = s.get("style", "-")
+        (line,) = ax3.plot(X[:, 1], X[:, 0], X[:, 2], style, lw=1.0, label=s["label"])
+        ax3.scatter([X[0, 1]], [X[0, 0]], [X[0, 2]], color=line.get_color(), s=12)
+        for ax, (i, j, xl, yl) in zip(axes, pairs):
+            ax.plot(X[:, i], X[:, j], style, lw=1.0, color=line.get_color())
+            ax.plot(X[0, i], X[0, j], "o", ms=3, color=line.get_color())
+            ax.set_xlabel(xl)
+            ax.set_ylabel(yl)
+            ax.grid(True, alpha=0.3)
+            ax.set_aspect("equal", adjustable="datalim")
+    ax3.plot([0], [0], [0], "k+", ms=8)
+    ax3.set_xlabel("y [km]")
+    ax3.set_ylabel("x [km]")
+    ax3.set_zlabel("z [km]")
+    ax3.legend(loc="upper left", fontsize=8)
+    axes[0].set_title("in-plane (x vs y)")
+    axes[1].set_title("radial / cross-track (z vs x)")
+    axes[2].set_title("along-track / cross-track (z vs y)")
+    fig.suptitle(textwrap.fill(title, 90))
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+
+
+def errors_figure(path: Path, series: Sequence[dict], title: str) -> None:
+    """series: [{"label", "t_orbits": (N,), "error_km": (N, 3), "drift_m_per_orbit": float}]."""
+    fig, axes = plt.subplots(3, 1, figsize=(10, 8.5), sharex=True)
+    names = ("radial x", "along-track y", "cross-track z")
+    for s in series:
+        err = np.asarray(s["error_km"]) * 1e3
+        d = s.get("drift_m_per_orbit")
+        lab = s["label"] + (f" (drift {d:+.3f} m/orbit)" if d is not None and np.isfinite(d) else "")
+        for k, ax in enumerate(axes):
+            ax.plot(s["t_orbits"], err[:, k], lw=1.0, label=lab if k == 1 else None, ls=s.get("style", "-"))
+    for k, ax in enumerate(axes):
+        ax.set_ylabel(f"{names[k]} error [m]")
+        ax.grid(True, alpha=0.3)
+    axes[1].legend(fontsize=8, loc="best")
+    axes[-1].set_xlabel("time [chief orbits]")
+    fig.suptitle(textwrap.fill(title, 90))
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+
+
+def dv_figure(path: Path, strategies: Sequence[dict], title: str) -> None:
+    """strategies: [{"label", "dv_mps": float, "drift_m_per_orbit": float | None}]."""
+    fig, ax = plt.subplots(figsize=(max(6.0, 1.3 * len(strategies) + 3), 5))
+    labels = [textwrap.fill(s["label"], 22) for s in strategies]
+    vals = [s["dv_mps"] if s["dv_mps"] is not None else np.nan for s in strategies]
+    colors = ["tab:green" if s.get("optimized") else "tab:blue" for s in strategies]
+    bars = ax.bar(range(len(vals)), vals, color=colors)
+    top = np.nanmax(vals) if np.any(np.isfinite(vals)) else 1.0
+    for b, s in zip(bars, strategies):
+        d = s.get("drift_m_per_orbit")
+        txt = f"{s['dv_mps']:.4g} m/s" if s["dv_mps"] is not None else "n/a"
+        if d is not None and np.isfinite(d):
+            txt += f"\ntruth drift\n{d:+.3g} m/orb"
+        h = b.get_height() if np.isfinite(b.get_height()) else 0.0
+        ax.text(b.get_x() + b.get_width() / 2, h + 0.02 * top, txt, ha="center", va="bottom", fontsize=8)
+    ax.set_xticks(range(len(vals)))
+    ax.set_xticklabels(labels, fontsize=8)
+    ax.set_ylabel("total Δv [m/s]")
+    ax.set_ylim(0, 1.35 * top if top > 0 else 1.0)
+    ax.grid(True, axis="y", alpha=0.3)
+    ax.set_title(textwrap.fill(title, 70), fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)

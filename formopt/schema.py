@@ -1,0 +1,161 @@
+"""The YAML problem schema as data: every field, its unit, default and allowed values.
+
+``FIELDS`` is the single description the reference page ``docs/schema.md`` is generated from
+(``python -m formopt.schema > docs/schema.md``); ``tests/test_schema.py`` checks that the page
+is up to date and that the set of fields here equals the set the parsers accept (it records
+every allowed-key set the validators of ``formopt.problem`` and ``formopt.design`` use).
+Path syntax: ``a.b`` nested key, ``a[]`` list items, ``a.<name>`` a mapping keyed by names.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Field:
+    path: str
+    unit: str
+    default: str
+    allowed: str
+    description: str
+
+
+F = Field
+STATE = "[3] numbers"
+FIELDS: tuple[Field, ...] = (
+    F("name", "-", "(required)", "non-empty string", "problem name, used in outputs"),
+    F("description", "-", "''", "string", "free text shown by `formopt list` and in summary.md"),
+    F("body", "-", "earth_jgm2", "config name in configs/, or a mapping", "central body"),
+    F("body.name", "-", "inline", "string", "label of an inline body"),
+    F("body.mu_km3_s2", "km^3/s^2", "(required inline)", "> 0", "gravitational parameter"),
+    F("body.re_km", "km", "(required inline)", "> 0", "equatorial radius (J2 and the perigee check)"),
+    F("body.j2", "-", "(required inline)", "number", "second zonal harmonic"),
+    F("chief", "-", "(required)", "exactly one of eci, elements", "chief state at the epoch (osculating)"),
+    F("chief.eci", "-", "-", "mapping", "ECI state"),
+    F("chief.eci.r_km", "km", "(required)", STATE, "ECI position"),
+    F("chief.eci.v_kms", "km/s", "(required)", STATE, "ECI velocity"),
+    F("chief.elements", "-", "-", "mapping", "classical osculating elements; 0 <= e < 1, perigee above re"),
+    F("chief.elements.a_km", "km", "(required)", "> 0", "semi-major axis"),
+    F("chief.elements.e", "-", "(required)", "0 <= e < 1", "eccentricity"),
+    F("chief.elements.i_deg", "deg", "(required)", "0..180", "inclination"),
+    F("chief.elements.raan_deg", "deg", "0", "number", "right ascension of the ascending node"),
+    F("chief.elements.argp_deg", "deg", "0", "number", "argument of periapsis"),
+    F("chief.elements.f_deg", "deg", "-", "number; exactly one of f_deg, E_deg, M_deg", "true anomaly"),
+    F("chief.elements.E_deg", "deg", "-", "number", "eccentric anomaly (instead of f_deg)"),
+    F("chief.elements.M_deg", "deg", "-", "number", "mean anomaly (instead of f_deg)"),
+    F("deputies", "-", "(required)", "non-empty list", "the deputies; each in exactly one of the forms below"),
+    F("deputies[].name", "-", "deputy<k>", "unique string", "deputy name"),
+    F("deputies[].eci", "-", "-", "mapping", "ECI state at the epoch"),
+    F("deputies[].eci.r_km", "km", "(required)", STATE, "ECI position"),
+    F("deputies[].eci.v_kms", "km/s", "(required)", STATE, "ECI velocity"),
+    F("deputies[].lvlh", "-", "-", "mapping", "state in the chief LVLH frame (x radial, y along-track, z normal)"),
+    F("deputies[].lvlh.r_km", "km", "(required)", STATE, "relative position"),
+    F("deputies[].lvlh.v_kms", "km/s", "(required)", STATE, "relative velocity (rotating frame)"),
+    F("deputies[].hcw_geometry", "-", "-", "mapping", "HCW integration constants at t = 0 (Ginn Eq. 4.15)"),
+    F("deputies[].hcw_geometry.A_km", "km", "(required)", ">= 0", "in-plane amplitude"),
+    F("deputies[].hcw_geometry.alpha_deg", "deg", "(required)", "number", "in-plane phase"),
+    F("deputies[].hcw_geometry.B_km", "km", "(required)", ">= 0", "cross-track amplitude"),
+    F("deputies[].hcw_geometry.beta_deg", "deg", "(required)", "number", "cross-track phase"),
+    F("deputies[].hcw_geometry.x_off_km", "km", "0", "number", "radial offset (drifts -3/2 n x_off)"),
+    F("deputies[].hcw_geometry.y_off_km", "km", "0", "number", "along-track offset"),
+    F("deputies[].projected_circular", "-", "-", "mapping", "circle of radius rho in the y-z plane: B = 2A, beta = alpha"),
+    F("deputies[].projected_circular.rho_km", "km", "(required)", ">= 0", "radius"),
+    F("deputies[].projected_circular.alpha_deg", "deg", "0", "number", "phase"),
+    F("deputies[].general_circular", "-", "-", "mapping", "circle of radius rho in 3-D: A = rho/2, B = sqrt(3) rho/2"),
+    F("deputies[].general_circular.rho_km", "km", "(required)", ">= 0", "radius"),
+    F("deputies[].general_circular.alpha_deg", "deg", "0", "number", "phase"),
+    F("deputies[].th_geometry", "-", "-", "mapping", "periodic Tschauner-Hempel orbit (Sengupta Eq. 21) at the chief's f"),
+    F("deputies[].th_geometry.rho0_km", "km", "(required)", "> 0", "scale rho0 of Sengupta Eq. 9-10"),
+    F("deputies[].th_geometry.rho1", "rho0", "0", "number", "in-plane size"),
+    F("deputies[].th_geometry.rho2", "rho0", "0", "number", "along-track bias"),
+    F("deputies[].th_geometry.rho3", "rho0", "0", "number", "cross-track size"),
+    F("deputies[].th_geometry.alpha_deg", "deg", "0", "number", "in-plane phase"),
+    F("deputies[].th_geometry.beta_deg", "deg", "0", "number", "cross-track phase"),
+    F("deputies[].th_state", "-", "-", "mapping", "nondimensional TH state at the chief's f (Sengupta Eq. 10-11)"),
+    F("deputies[].th_state.rho0_km", "km", "(required)", "> 0", "scale rho0"),
+    F("deputies[].th_state.state", "rho0, rho0/rad", "(required)", "[6] numbers", "[x, y, z, x', y', z'], ' = d/df"),
+    F("frame_rate", "-", "exact", "exact | ginn", "LVLH frame rate of every ECI <-> LVLH map (README, Conventions)"),
+    F("propagate", "-", "{model: truth, orbits: 5, samples: 200}", "mapping", "what `formopt propagate` does"),
+    F("propagate.model", "-", "truth", "truth | nonlinear | hcw | hcw2 | th | th2 | ss | ss2", "model"),
+    F("propagate.orbits", "chief orbits", "5", "> 0", "span"),
+    F("propagate.samples", "per orbit", "200", "integer >= 4", "output samples per chief orbit"),
+    F("correct", "-", "-", "mapping", "reserved for per-problem correction settings (kept as given)"),
+    F("report", "-", "-", "mapping", "reserved for report settings (kept as given)"),
+    F("design", "-", "-", "mapping", "what `formopt solve` / `compare` do (formopt/design.py)"),
+    F("design.type", "-", "(required)", "shooting | keeping | reconfiguration", "problem type"),
+    F("design.description", "-", "''", "string", "free text"),
+    F("design.model", "-", "truth", "any model name", "model of the NLP"),
+    F("design.warm_start", "-", "per model (hcw: hcw, hcw2: vaddi, nonlinear: energy, th: th, th2: sengupta, ss/ss2/truth: ss)",
+      "analytical method name | none", "initial guess of the NLP"),
+    F("design.horizon_orbits", "chief orbits", "shooting: 1 (Keplerian) / 2 (J2); else required", "> 0 (whole for shooting)", "horizon"),
+    F("design.solver", "-", "solver_ipopt", "configs/solver_*.yaml name", "Ipopt settings"),
+    F("design.free", "-", "[vx, vy, vz]", "list from x, y, z, vx, vy, vz", "shooting: components of the initial state to change"),
+    F("design.objective", "-", "geometry", "geometry | insertion_dv", "shooting objective"),
+    F("design.weights", "-", "1 (scaled)", "[6] positive numbers", "shooting geometry-objective weights"),
+    F("design.secular", "-", "[along_track]", "list from along_track, radial, cross_track", "J2 shooting: secular terms zeroed"),
+    F("design.closure", "-", "along_track", "along_track | full", "Keplerian shooting closure"),
+    F("design.transcription", "-", "single", "single | multiple", "shooting transcription"),
+    F("design.integrator", "-", "rk4", "rk4 | cvodes", "single-shooting integrator"),
+    F("design.nodes_per_orbit", "-", "1", "integer dividing steps_per_orbit", "multiple shooting nodes"),
+    F("design.steps_per_orbit", "-", "per model", "integer >= 8", "RK4 steps per orbit inside the NLP"),
+    F("design.impulses", "-", "(required for keeping / reconfiguration)", "mapping", "impulse plan"),
+    F("design.impulses.count", "-", "(required)", "integer >= 1", "number of impulses"),
+    F("design.impulses.times_orbits", "chief orbits", "-", "[count] non-decreasing numbers in [0, horizon]", "fixed times"),
+    F("design.impulses.free_times", "-", "false", "bool", "times are decision variables"),
+    F("design.impulses.window_orbits", "chief orbits", "[0, horizon]", "[t_min, t_max]", "free-time window"),
+    F("design.impulses.min_gap_orbits", "chief orbits", "0", ">= 0", "minimum spacing of free times"),
+    F("design.requirement", "-", "(required for keeping)", "mapping", "keeping requirement"),
+    F("design.requirement.type", "-", "(required)", "energy_match | no_drift | box", "requirement type"),
+    F("design.requirement.tolerance_km", "km", "(required for box)", "> 0", "box half-size"),
+    F("design.requirement.samples_per_orbit", "per orbit", "20", "integer >= 1", "box sampling"),
+    F("design.requirement.from_orbits", "chief orbits", "last impulse", "0..horizon", "box holds from this time"),
+    F("design.requirement.drift_orbits", "chief orbits", "2", "integer >= 2", "no_drift: orbits of the drift estimate"),
+    F("design.target", "-", "-", "mapping", "reconfiguration / box: target relative orbit at the epoch (one deputy)"),
+    F("design.target.lvlh", "-", "-", "mapping", "LVLH state"),
+    F("design.target.lvlh.r_km", "km", "(required)", STATE, "position"),
+    F("design.target.lvlh.v_kms", "km/s", "(required)", STATE, "velocity"),
+    F("design.targets", "-", "-", "mapping deputy name -> {lvlh}", "per-deputy targets"),
+    F("design.targets.<name>.lvlh", "-", "-", "mapping", "LVLH state"),
+    F("design.targets.<name>.lvlh.r_km", "km", "(required)", STATE, "position"),
+    F("design.targets.<name>.lvlh.v_kms", "km/s", "(required)", STATE, "velocity"),
+    F("design.max_dv_mps", "m/s", "none", "> 0", "per-impulse bound"),
+    F("design.epigraph", "-", "sqrt", "sqrt | square", "smooth form of the impulse norms"),
+    F("design.joint", "-", "false", "bool", "solve all deputies in one NLP"),
+    F("design.min_separation_km", "km", "none", ">= 0", "joint: minimum distance between every pair at sampled times"),
+    F("design.separation_samples_per_orbit", "per orbit", "20", "integer >= 1", "separation sampling"),
+    F("design.length_km", "km", "formation size", "> 0", "scale of the NLP variables and tolerances"),
+    F("design.verify_orbits", "chief orbits", "max(10, horizon)", ">= 2", "shooting: truth re-propagation span"),
+    F("design.truth_check", "-", "-", "mapping", "pass criteria of the truth verification"),
+    F("design.truth_check.drift_m_per_orbit", "m/orbit", "0.1 x L[km]", "> 0", "allowed secular drift"),
+    F("design.truth_check.position_km", "km", "1e-3 x L", "> 0", "allowed closure / target position error"),
+    F("design.compare_warm_start", "-", "true", "bool", "shooting: also solve from the given (uncorrected) state"),
+)
+
+
+def children() -> dict[str, set]:
+    """Parent path -> set of child keys, from FIELDS."""
+    out: dict[str, set] = {}
+    for f in FIELDS:
+        parent, _, key = f.path.rpartition(".")
+        if "[]" in key:
+            parent, key = key.split("[]")[0], None
+        if key is None:
+            continue
+        out.setdefault(parent, set()).add(key)
+    return out
+
+
+def markdown() -> str:
+    lines = ["# formopt problem file reference", "",
+             "Generated from `formopt/schema.py` (`python -m formopt.schema > docs/schema.md`); "
+             "`tests/test_schema.py` fails when this page, the schema and the parsers disagree.", "",
+             "Units are in the field names (km, km/s, deg, m/s, orbits = chief osculating periods at the epoch). "
+             "`a[]` is an item of the list `a`; `<name>` is a deputy name.", "",
+             "| field | unit | default | allowed | description |", "|---|---|---|---|---|"]
+    for f in FIELDS:
+        lines.append(f"| `{f.path}` | {f.unit} | {f.default} | {f.allowed} | {f.description} |")
+    return "\n".join(lines) + "\n"
+
+
+if __name__ == "__main__":  # pragma: no cover
+    print(markdown(), end="")
