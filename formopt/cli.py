@@ -362,10 +362,19 @@ def _worst(values) -> Optional[float]:
 
 def _strategies(res: dict) -> list:
     out = []
+    per_dep = res.get("analytical_methods") or {}
+    if per_dep:  # compare: every analytical method as one impulse at t = 0, summed over the deputies
+        from .corrections import METHODS
+
+        for m in METHODS:
+            rows = [r for rows in per_dep.values() for r in rows if r["method"] == m]
+            if rows and all(r["total_dv_mps"] is not None for r in rows):
+                out.append({"label": m, "dv_mps": float(sum(r["total_dv_mps"] for r in rows)),
+                            "drift_m_per_orbit": _worst(r["truth_drift_m_per_orbit"] for r in rows)})
     an = res.get("analytical") or {}
     if an.get("total_dv_mps") is not None:
         m = an.get("method")
-        out.append({"label": "analytical: " + (", ".join(m) if isinstance(m, list) else str(m)), "dv_mps": an["total_dv_mps"],
+        out.append({"label": "warm start: " + (", ".join(m) if isinstance(m, list) else str(m)), "dv_mps": an["total_dv_mps"],
                     "drift_m_per_orbit": _worst((an.get("truth") or {}).get("along_track_drift_m_per_orbit", []))})
     out.append({"label": f"optimized ({res['model']})", "dv_mps": res.get("total_dv_mps"), "optimized": True,
                 "drift_m_per_orbit": _worst(d["truth"].get("along_track_drift_m_per_orbit") for d in res["deputies"])})

@@ -1021,12 +1021,18 @@ def compare_problem(problem: Problem, progress: Optional[Callable[[str], None]] 
     Δv, truth drift, requirement residual, Ipopt iterations, optimality gap. Returns
     {"problem", "type", "model", "status", "columns", "rows", "text", "result"}."""
     res = solve_problem(problem, progress)
+    spec = parse_design(problem.sections.get("design"), problem)
     cols = ["deputy", "design", "method", "total_dv_mps", "truth_drift_m_per_orbit", "requirement_residual", "truth_passed",
             "ipopt_status", "iterations", "lb_ratio"]
     rows = []
+    methods = analytical_methods(problem, spec, progress)
+    res["analytical_methods"] = methods
     for d in res["deputies"]:
+        for m in methods.get(d["name"], []):
+            rows.append([d["name"], "analytical", m["method"], m["total_dv_mps"], m["truth_drift_m_per_orbit"],
+                         m.get("note"), None, None, None, None])
         a = d.get("analytical") or {}
-        rows.append([d["name"], "analytical", _short(a.get("method")), a.get("total_dv_mps"),
+        rows.append([d["name"], "warm start", _short(a.get("method")), a.get("total_dv_mps"),
                      (a.get("truth") or {}).get("along_track_drift_m_per_orbit"), _resid(a.get("truth")),
                      (a.get("truth") or {}).get("passed"), None, None, None])
         if d.get("single_impulse"):
@@ -1043,6 +1049,34 @@ def compare_problem(problem: Problem, progress: Optional[Callable[[str], None]] 
             f"Ipopt {res['solver']['status']}, {res['solver']['iterations']} iterations, {res['solver']['wall_s']:.3f} s")
     return {"problem": res["problem"], "type": res["type"], "model": res["model"], "status": res["status"],
             "columns": cols, "rows": rows, "text": head + "\n" + text, "result": res}
+
+
+def analytical_methods(problem: Problem, spec: DesignSpec, progress=None) -> dict:
+    """Every analytical correction that applies, as one impulse at the epoch (formopt.corrections):
+    its Δv and the secular along-track drift in truth over the verification span (shooting) or
+    the horizon (keeping). Reconfiguration has no single-impulse analytical method (its analytical
+    design is the model's two-impulse solution, reported as "analytical"). Methods that cannot be
+    applied to a deputy's state (e.g. vaddi on an uncentred state) are listed with the reason."""
+    from .corrections import METHODS, CorrectionError, apply
+
+    if spec.type == "reconfiguration":
+        return {}
+    orbits = max(2.0, float(spec.verify_orbits or spec.horizon_orbits))
+    out: dict = {}
+    for d in problem.deputies:
+        rows = []
+        for m in METHODS:
+            _say(progress, f"analytical {m} for {d.name} in truth over {orbits:g} orbits")
+            try:
+                c = apply(m, problem.chief, d.lvlh)
+            except (CorrectionError, ValueError) as exc:
+                rows.append({"method": m, "total_dv_mps": None, "truth_drift_m_per_orbit": None, "note": f"n/a: {exc}"[:60]})
+                continue
+            _, met = verify_in_truth(problem.chief, c.after, orbits, 60, rate=problem.frame_rate)
+            rows.append({"method": m, "total_dv_mps": c.dv_norm_kms * 1e3,
+                         "truth_drift_m_per_orbit": met["along_track_drift_m_per_orbit"], "note": f"1 impulse at t=0, {orbits:g} orbits"})
+        out[d.name] = rows
+    return out
 
 
 def format_result(doc: dict) -> str:
