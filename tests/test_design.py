@@ -150,7 +150,10 @@ def test_result_document_contract_and_json():
 def test_compare_table_has_analytical_and_optimized_rows():
     cmp = compare_problem(load_problem(PROBLEMS / "keeping_box_hcw.yaml"))
     designs = [r[1] for r in cmp["rows"]]
-    assert designs == ["analytical", "single impulse", "optimized"]
+    from formopt.corrections import METHODS
+
+    assert designs == ["analytical"] * len(METHODS) + ["warm start", "single impulse", "optimized"]
+    assert [r[2] for r in cmp["rows"][: len(METHODS)]] == list(METHODS)
     opt = cmp["rows"][-1]
     assert opt[cmp["columns"].index("truth_passed")] is True
     assert "analytical" in cmp["text"] and "optimized" in cmp["text"]
