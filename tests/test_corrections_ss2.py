@@ -8,7 +8,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from formopt.corrections.ss2 import (
-    _mhcw_stm, _particular_coeffs, ss2_alpha2_beta2, ss2_correction, ss2_drift_rate, ss2_eps, ss2_particular,
+    _particular_coeffs, ss2_alpha2_beta2, ss2_correction, ss2_drift_rate, ss2_eps, ss2_particular,
     ss2_perturbation, ss2_solution, ss2_ydot_p0, ss2_ydot_p0_example6,
 )
 from formopt.corrections.vaddi import vaddi_perturbation, vaddi_ydot_p0
@@ -53,7 +53,6 @@ def test_alpha2_beta2_are_the_2k_amplitudes_of_corrected_523_524():
     assert a2 == pytest.approx(-A * (3 * k - 2 * n * c) * S / (4 * k * D), rel=1e-13)  # Eq. 5.23 cos 2kt
     assert b2 == pytest.approx(-A * (5 * n**2 * s + 4 * k**2 + 3 * n**2 - 6 * n * k * c) * S / (8 * k**2 * D), rel=1e-12)
     assert a2 == pytest.approx(0.4522, abs=1e-4) and b2 == pytest.approx(0.2260, abs=1e-4)  # km
-    assert np.abs(_mhcw_stm(1234.5, N, C.s) - ss_stm(1234.5, N, C.s)).max() == 0.0
 
 
 def test_requires_bounded_mhcw_ics_without_j2_term():

@@ -47,6 +47,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ..models.ss_solution import ss_stm
+
 __all__ = [
     "ss2_eps",
     "ss2_alpha2_beta2",
@@ -236,28 +238,6 @@ def ss2_ydot_p0_example6(x_h0_total, consts) -> float:
 
 
 # ---- closed-form x_p(t) by harmonic balance (independent of the averaging route above) --------
-def _mhcw_stm(t, n: float, s: float) -> np.ndarray:
-    """Homogeneous MHCW STM (same closed form as formopt.models.ss_solution.ss_stm, Ginn App. C
-    corrected; duplicated so this module imports nothing from formopt.models)."""
-    t_arr = np.asarray(t, dtype=float)
-    tt = np.atleast_1d(t_arr)
-    w = n * np.sqrt(1.0 - s)
-    g = 2.0 * n * np.sqrt(1.0 + s)
-    wz = n * np.sqrt(1.0 + 3.0 * s)
-    q = (5.0 * s + 3.0) / (s - 1.0)
-    G = g**2 / w**2
-    cw, sw, cz, sz = np.cos(w * tt), np.sin(w * tt), np.cos(wz * tt), np.sin(wz * tt)
-    P = np.zeros(tt.shape + (6, 6))
-    P[:, 0, 0], P[:, 0, 3], P[:, 0, 4] = q * cw + G, sw / w, g * (1.0 - cw) / w**2
-    P[:, 1, 0], P[:, 1, 1] = g * q * (tt - sw / w), 1.0
-    P[:, 1, 3], P[:, 1, 4] = -g * (1.0 - cw) / w**2, q * tt + G * sw / w
-    P[:, 2, 2], P[:, 2, 5] = cz, sz / wz
-    P[:, 3, 0], P[:, 3, 3], P[:, 3, 4] = -q * w * sw, cw, g * sw / w
-    P[:, 4, 0], P[:, 4, 3], P[:, 4, 4] = g * q * (1.0 - cw), -g * sw / w, q + G * cw
-    P[:, 5, 2], P[:, 5, 5] = -wz * sz, cz
-    return P[0] if t_arr.ndim == 0 else P
-
-
 def _to_exp(terms):
     """a cos wt + b sin wt = C e^{iwt} + conj(C) e^{-iwt}, C = (a - i b)/2."""
     out = []
@@ -357,7 +337,7 @@ def ss2_perturbation(t, x_h0, consts, theta0: float = 0.0, include_j2_terms: boo
     t_arr = np.asarray(t, dtype=float)
     q0 = ss2_particular(0.0, x_h0, consts, theta0, include_j2_terms)
     return ss2_particular(t_arr, x_h0, consts, theta0, include_j2_terms) + \
-        _mhcw_stm(t_arr, consts.n, consts.s) @ (x_p0 - q0)
+        ss_stm(t_arr, consts.n, consts.s) @ (x_p0 - q0)
 
 
 def ss2_solution(t, x_h0, consts, theta0: float, mu: float, r_c: float,
@@ -371,7 +351,7 @@ def ss2_solution(t, x_h0, consts, theta0: float, mu: float, r_c: float,
     t_arr = np.asarray(t, dtype=float)
     tt = np.atleast_1d(t_arr)
     x0 = np.asarray(x_h0, dtype=float)
-    xh = _mhcw_stm(tt, consts.n, consts.s) @ x0
+    xh = ss_stm(tt, consts.n, consts.s) @ x0
     if include_j2_terms:
         a2, b2 = ss2_alpha2_beta2(consts)
         om = 2.0 * consts.k

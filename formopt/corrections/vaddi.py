@@ -36,6 +36,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ..models.hcw import hcw_stm
+
 __all__ = [
     "vaddi_eps",
     "vaddi_ydot_p0",
@@ -53,32 +55,6 @@ _BOUNDED_RTOL = 1e-3
 def vaddi_eps(mu: float, r_c: float) -> float:
     """Perturbation parameter eps = 3 mu / (2 r_c^4) (Ginn Eq. 4.22), 1/(km s^2); not dimensionless."""
     return 1.5 * mu / r_c**4
-
-
-def _hcw_stm(t, n: float) -> np.ndarray:
-    """HCW STM Phi_h(t, 0) printed after Ginn Eq. 4.28; t scalar -> (6,6), (N,) -> (N,6,6)."""
-    t_arr = np.asarray(t, dtype=float)
-    tt = np.atleast_1d(t_arr)
-    c, s = np.cos(n * tt), np.sin(n * tt)
-    P = np.zeros(tt.shape + (6, 6))
-    P[:, 0, 0] = 4.0 - 3.0 * c
-    P[:, 0, 3] = s / n
-    P[:, 0, 4] = 2.0 * (1.0 - c) / n
-    P[:, 1, 0] = 6.0 * (s - n * tt)
-    P[:, 1, 1] = 1.0
-    P[:, 1, 3] = -2.0 * (1.0 - c) / n
-    P[:, 1, 4] = (4.0 * s - 3.0 * n * tt) / n
-    P[:, 2, 2] = c
-    P[:, 2, 5] = s / n
-    P[:, 3, 0] = 3.0 * n * s
-    P[:, 3, 3] = c
-    P[:, 3, 4] = 2.0 * s
-    P[:, 4, 0] = -6.0 * n * (1.0 - c)
-    P[:, 4, 3] = -2.0 * s
-    P[:, 4, 4] = 4.0 * c - 3.0
-    P[:, 5, 2] = -n * s
-    P[:, 5, 5] = c
-    return P[0] if t_arr.ndim == 0 else P
 
 
 def _as_state(geom_or_x0, n: float) -> np.ndarray:
@@ -191,7 +167,7 @@ def vaddi_perturbation(t, x_h0, n: float, x_p0=None) -> np.ndarray:
         x_p0[4] = vaddi_ydot_p0(x0, n)
     x_p0 = np.asarray(x_p0, dtype=float)
     t_arr = np.asarray(t, dtype=float)
-    P = _hcw_stm(t_arr, n)
+    P = hcw_stm(t_arr, n)
     xh = P @ x0
     return vaddi_particular(xh, n) + P @ (x_p0 - vaddi_particular(x0, n))
 
@@ -205,4 +181,4 @@ def vaddi_solution(t, geom_or_x0, n: float, eps: float, x_p0=None) -> np.ndarray
     """
     x0 = _as_state(geom_or_x0, n)
     t_arr = np.asarray(t, dtype=float)
-    return _hcw_stm(t_arr, n) @ x0 + eps * vaddi_perturbation(t_arr, x0, n, x_p0)
+    return hcw_stm(t_arr, n) @ x0 + eps * vaddi_perturbation(t_arr, x0, n, x_p0)
