@@ -48,6 +48,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..models.ss_solution import ss_stm
+from .vaddi import vaddi_eps
 
 __all__ = [
     "ss2_eps",
@@ -66,9 +67,7 @@ __all__ = [
 _BOUNDED_RTOL = 1e-5
 
 
-def ss2_eps(mu: float, r_c: float) -> float:
-    """eps = 3 mu / (2 r_c^4) (Ginn Eq. 5.29 = 4.22), 1/(km s^2)."""
-    return 1.5 * mu / r_c**4
+ss2_eps = vaddi_eps  # eps = 3 mu / (2 r_c^4): Ginn Eq. 5.29 is Eq. 4.22
 
 
 def ss2_alpha2_beta2(consts) -> tuple[float, float]:
