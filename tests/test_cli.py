@@ -76,3 +76,19 @@ def test_console_script_exit_code():
     r = subprocess.run([sys.executable, "-m", "formopt.cli", "validate", str(ROOT / "tests" / "bad_problems" / "e_ge_1.yaml")],
                        capture_output=True, text=True)
     assert r.returncode == 2 and "chief.elements.e" in r.stderr
+
+
+def test_solve_that_fails_its_truth_check_exits_1(tmp_path, capsys):
+    """A shooting design in HCW flown in J2 truth with a 5 cm/orbit tolerance fails the truth
+    check: exit code 1, the reason on stderr, and result.json says status failed."""
+    import yaml
+
+    raw = yaml.safe_load((ROOT / "problems" / "sso_leo_shooting.yaml").read_text())
+    raw["design"].update(model="hcw", horizon_orbits=1)
+    f = tmp_path / "fail.yaml"
+    f.write_text(yaml.safe_dump(raw))
+    out = tmp_path / "out"
+    rc = main(["solve", str(f), "--out", str(out), "--no-plots"])
+    assert rc == 1
+    assert "failed" in capsys.readouterr().err
+    assert json.loads((out / "result.json").read_text())["status"] == "failed"
