@@ -318,15 +318,19 @@ def cmd_correct(args) -> int:
 
 # --------------------------------------------------------------------------- solve / compare
 def _flights(problem: Problem, res: dict):
-    """The optimized design of every deputy flown in truth over the horizon and 3 more orbits."""
+    """The optimized design of every deputy flown in truth over the horizon and 3 more orbits (shooting:
+    over the verification span)."""
     from .nlp.keeping import fly
 
     T = problem.chief.period
     H = float(res.get("horizon_orbits") or 1.0)
+    span = max(H + 3.0, float(res.get("verify_orbits") or 0.0))  # shooting: the whole verification span
+    spo = 100 if problem.chief.e < 0.1 else 1000  # uniform in time: resolve the perigee pass of eccentric chiefs
     out = []
     for d in res["deputies"]:
         imps = [(i["t_s"], np.asarray(i["dv_mps"]) * 1e-3) for i in d.get("impulses", [])]
-        fl = fly("truth", problem.chief, d["initial_lvlh"], imps, (H + 3.0) * T, tail_orbits=3, rate=problem.frame_rate)
+        fl = fly("truth", problem.chief, d["initial_lvlh"], imps, span * T, tail_orbits=3, samples_per_orbit=spo,
+                 rate=problem.frame_rate)
         out.append((d["name"], fl))
     return out
 
@@ -374,9 +378,12 @@ def _strategies(res: dict) -> list:
     an = res.get("analytical") or {}
     if an.get("total_dv_mps") is not None:
         m = an.get("method")
-        out.append({"label": "warm start: " + (", ".join(m) if isinstance(m, list) else str(m)), "dv_mps": an["total_dv_mps"],
+        passed = (an.get("truth") or {}).get("passed") or []
+        out.append({"label": "analytical (warm start): " + (", ".join(m) if isinstance(m, list) else str(m)),
+                    "dv_mps": an["total_dv_mps"], "passed": all(passed) if passed else None,
                     "drift_m_per_orbit": _worst((an.get("truth") or {}).get("along_track_drift_m_per_orbit", []))})
     out.append({"label": f"optimized ({res['model']})", "dv_mps": res.get("total_dv_mps"), "optimized": True,
+                "passed": all(d["truth"].get("passed") for d in res["deputies"]),
                 "drift_m_per_orbit": _worst(d["truth"].get("along_track_drift_m_per_orbit") for d in res["deputies"])})
     return out
 

@@ -657,7 +657,7 @@ def solve_problem(problem: Problem, progress: Optional[Callable[[str], None]] = 
 
 def _base_doc(problem: Problem, spec: DesignSpec, L: float) -> dict:
     return {"problem": problem.name, "type": spec.type, "model": spec.model, "status": "ok", "failures": [],
-            "horizon_orbits": spec.horizon_orbits, "length_scale_km": L, "units": {
+            "horizon_orbits": spec.horizon_orbits, "verify_orbits": spec.verify_orbits, "length_scale_km": L, "units": {
                 "dv_mps": "m/s (1e-3 of the body's distance unit per its time unit)", "t_s": "s from the epoch",
                 "lvlh": "km, km/s; chief LVLH (x radial, y along-track, z normal)"},
             "body": problem.body.name, "chief": {"a_km": problem.chief.a, "e": problem.chief.e, "period_s": problem.chief.period}}

@@ -77,7 +77,8 @@ def errors_figure(path: Path, series: Sequence[dict], title: str) -> None:
 
 
 def dv_figure(path: Path, strategies: Sequence[dict], title: str) -> None:
-    """strategies: [{"label", "dv_mps": float, "drift_m_per_orbit": float | None}]."""
+    """strategies: [{"label", "dv_mps": float, "drift_m_per_orbit": float | None, "passed": bool | None}];
+    Δv summed over the deputies, the drift is the largest in magnitude among them."""
     fig, ax = plt.subplots(figsize=(max(6.0, 1.3 * len(strategies) + 3), 5))
     labels = [textwrap.fill(s["label"], 22) for s in strategies]
     vals = [s["dv_mps"] if s["dv_mps"] is not None else np.nan for s in strategies]
@@ -89,11 +90,13 @@ def dv_figure(path: Path, strategies: Sequence[dict], title: str) -> None:
         txt = f"{s['dv_mps']:.4g} m/s" if s["dv_mps"] is not None else "n/a"
         if d is not None and np.isfinite(d):
             txt += f"\ntruth drift\n{d:+.3g} m/orb"
+        if s.get("passed") is not None:
+            txt += "\nmeets requirement" if s["passed"] else "\nFAILS requirement"
         h = b.get_height() if np.isfinite(b.get_height()) else 0.0
         ax.text(b.get_x() + b.get_width() / 2, h + 0.02 * top, txt, ha="center", va="bottom", fontsize=8)
     ax.set_xticks(range(len(vals)))
     ax.set_xticklabels(labels, fontsize=8)
-    ax.set_ylabel("total Δv [m/s]")
+    ax.set_ylabel("total Δv over all deputies [m/s]")
     ax.set_ylim(0, 1.35 * top if top > 0 else 1.0)
     ax.grid(True, axis="y", alpha=0.3)
     ax.set_title(textwrap.fill(title, 70), fontsize=10)
