@@ -29,7 +29,6 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
 
 from formopt.design import solve_problem  # noqa: E402
 from formopt.problem import load_problem, problem_from_mapping  # noqa: E402

@@ -12,7 +12,7 @@ from formopt.corrections.ss2 import (
     ss2_perturbation, ss2_solution, ss2_ydot_p0, ss2_ydot_p0_example6,
 )
 from formopt.corrections.vaddi import vaddi_perturbation, vaddi_ydot_p0
-from formopt.models.ss_solution import ss_bounded_ics, ss_constants, ss_j2_periodic, ss_matrix, ss_stm
+from formopt.models.ss_solution import ss_bounded_ics, ss_constants, ss_j2_periodic, ss_matrix
 
 MU, RE, J2 = 398600.4418, 6378.137, 1.082626925638815e-3
 RC, INC = 8000.0, np.radians(35.0)

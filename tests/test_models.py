@@ -5,7 +5,6 @@ import pytest
 
 from formopt.constants import load_body
 from formopt.elements import Chief, Elements
-from formopt.frames import lvlh_to_th
 from formopt.models import MODEL_NAMES, get_model
 from formopt.models.hcw import hcw_matrix, hcw_stm
 from formopt.propagate import propagate

@@ -401,7 +401,6 @@ class DeputyTranscription:
         X = numeric(maps.to_model(ca.DM(np.asarray(x_given, float)), self.s0))
         s_prev = self.s0
         nodes = []
-        cps = self._chief_at_impulses()
         for k, t in enumerate(self.plan.times_orbits):
             s = self.s0 + t * self.Ts
             length = (s - s_prev) / self.Ts
