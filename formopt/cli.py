@@ -180,7 +180,7 @@ def cmd_propagate(args) -> int:
             f"{fmt(m['along_track_drift_m_per_orbit'], '.2f'):>12} {fmt(m['along_track_drift_m_per_orbit_at_periods'], '.2f'):>14} "
             f"{fmt(m.get('drift_index_km'), '.4f'):>10} {fmt(m.get('drift_index_pct'), '.3f'):>8}")
     out("drift_m/orb: slope of the per-orbit mean of y (secular); drift@T: slope of y at whole periods;"
-        " delta: drift index (Sengupta Eq. 50) vs the first orbit repeated")
+        " delta: drift index (Sengupta Eq. 50) vs the first orbit (closed) repeated")
     if args.reference:
         for d in res["deputies"]:
             ex, ey, ez = d["metrics"]["max_error_vs_reference_km"]
@@ -195,7 +195,7 @@ def cmd_propagate(args) -> int:
     figures = {}
     if args.out and not args.no_plots:
         plots = _plots()
-        ref_name = f"the {args.reference} model" if args.reference else "each trajectory's own first orbit repeated"
+        ref_name = f"the {args.reference} model" if args.reference else "each trajectory's own first orbit (closed) repeated"
         series = [{"label": d["name"], "lvlh": d["traj"].lvlh} for d in res["deputies"]]
         errs = [_error_series(d["name"], d["traj"], d["reference_traj"].lvlh if d["reference_traj"] is not None else None,
                               d["metrics"]["along_track_drift_m_per_orbit"]) for d in res["deputies"]]
@@ -355,7 +355,7 @@ def _solve_figures(problem: Problem, res: dict, strategies: list) -> dict:
             "dv.png": lambda p: plots.dv_figure(p, strategies, title + ": Δv per strategy")}
     if errs:
         figs["errors.png"] = lambda p: plots.errors_figure(
-            p, errs, title + ": truth position after the last impulse minus its first orbit repeated")
+            p, errs, title + ": truth position after the last impulse minus its first orbit (closed) repeated")
     return figs
 
 

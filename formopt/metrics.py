@@ -5,8 +5,8 @@ Every function is pure (numpy). Definitions, stated with each output:
 - Drift index (Sengupta Eq. 50): delta(t) = sqrt( (1/t) int_0^t (rho - rho_p)^2 dt ), with
   rho = |relative position| and rho_p = |nominal|; in km, and in % of the relative-orbit size.
   The nominal is given by the caller (e.g. the periodic TH solution, Sengupta Eq. 21); by
-  default it is the trajectory's own first orbit repeated (cubic Hermite interpolation in
-  position and velocity), which measures the departure from periodic motion in any model.
+  default it is the trajectory's own first orbit, closed and repeated (:func:`periodic_reference`),
+  which measures the departure from periodic motion in any model.
 - Along-track drift per chief orbit, two estimators:
   ``mean_y``: least-squares slope of the per-orbit time mean of y against the orbit index
   (the secular drift: insensitive to the phase of the periodic motion);
@@ -54,10 +54,13 @@ def drift_index(t: np.ndarray, rho: np.ndarray, rho_p: np.ndarray) -> np.ndarray
 
 
 def periodic_reference(t: np.ndarray, lvlh: np.ndarray, period: float) -> np.ndarray:
-    """The first orbit of a trajectory repeated with the chief period: (N, 6) LVLH reference.
+    """A periodic nominal from a trajectory's first orbit: (N, 6) LVLH reference.
 
-    Needs samples covering [t0, t0 + period] (any spacing). Cubic Hermite interpolation in
-    (position, velocity); the velocity of the reference is the derivative of the interpolant.
+    The first orbit (cubic Hermite interpolation in position and velocity) is closed by removing
+    the linear trend of its end-point mismatch, p_ref(tau) = p(tau) - (tau / T) (p(T) - p(0)),
+    and repeated with the chief period T. The reference is then continuous, and the error
+    against it shows the secular departure (drift, phase slip) growing smoothly instead of the
+    jumps a plain repetition of a non-closed orbit has. Needs samples covering [t0, t0 + T].
     """
     t = np.asarray(t, float) - t[0]
     if t[-1] < period * (1 - 1e-9):
@@ -65,9 +68,10 @@ def periodic_reference(t: np.ndarray, lvlh: np.ndarray, period: float) -> np.nda
     m = int(np.searchsorted(t, period * (1 - 1e-12))) + 1  # samples up to and including the first at/after T
     tt, keep = np.unique(t[:m], return_index=True)
     spline = CubicHermiteSpline(tt, lvlh[:m][keep, :3], lvlh[:m][keep, 3:], axis=0)
+    gap = spline(period) - spline(0.0)
     tau = np.mod(t, period)
     tau[np.isclose(tau, period)] = 0.0
-    return np.hstack([spline(tau), spline(tau, 1)])
+    return np.hstack([spline(tau) - np.outer(tau / period, gap), spline(tau, 1) - gap / period])
 
 
 def orbit_boundaries(t: np.ndarray, period: float) -> np.ndarray:

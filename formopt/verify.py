@@ -17,7 +17,7 @@ from .metrics import (DRIFT_DEFINITIONS, along_track_drift, drift_index, energy_
 from .models import get_model
 from .propagate import Trajectory, propagate
 
-REFERENCE_DEFAULT = "the trajectory's own first orbit, repeated"
+REFERENCE_DEFAULT = "the trajectory's own first orbit, closed and repeated"
 
 
 def epoch_mismatch(chief: Chief, x0_lvlh, rate: str = "exact") -> dict:
