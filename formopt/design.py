@@ -77,7 +77,7 @@ from .nlp.ipopt import DEFAULT_SOLVER, load_solver_config
 from .nlp.keeping import ImpulsePlan, Requirement, fly, impulsive_solver
 from .nlp.lvlh_sx import ModelMaps
 from .nlp.shooting import DEFAULT_STEPS, FREE_NAMES, SECULAR_TERMS, shooting_solver
-from .problem import Problem, ProblemError
+from .problem import Problem, ProblemError, _Collector, _state_block
 from .verify import verify_in_truth
 
 TYPES = ("shooting", "keeping", "reconfiguration")
@@ -133,14 +133,10 @@ class DesignSpec:
     epigraph: str = "sqrt"
 
 
-class _C:
-    """Error collector; every message starts with the field path."""
-
-    def __init__(self):
-        self.errors: list[str] = []
-
-    def add(self, path, msg):
-        self.errors.append(f"{path}: {msg}")
+class _C(_Collector):
+    """The problem file's error collector (add, unknown, vector, mapping: every message starts
+    with the field path), with the design section's optional-field readers: a missing or bad
+    value gives the default (bad ones also an error)."""
 
     def number(self, d, key, path, lo=None, lo_open=False, hi=None, default=None):
         if key not in d:
@@ -184,11 +180,6 @@ class _C:
             return default
         return v
 
-    def unknown(self, d, allowed, path):
-        for k in d:
-            if k not in allowed:
-                self.add(f"{path}.{k}", f"unknown field (allowed: {', '.join(sorted(allowed))})")
-
 
 def _lvlh_block(c: _C, raw, path) -> Optional[np.ndarray]:
     if not isinstance(raw, dict):
@@ -198,19 +189,8 @@ def _lvlh_block(c: _C, raw, path) -> Optional[np.ndarray]:
     if "lvlh" not in raw:
         c.add(f"{path}.lvlh", "missing")
         return None
-    b = raw["lvlh"]
-    if not isinstance(b, dict):
-        c.add(f"{path}.lvlh", "expected a mapping with r_km and v_kms")
-        return None
-    c.unknown(b, {"r_km", "v_kms"}, f"{path}.lvlh")
-    out = []
-    for k in ("r_km", "v_kms"):
-        v = b.get(k)
-        if not isinstance(v, (list, tuple)) or len(v) != 3 or any(isinstance(a, bool) or not isinstance(a, (int, float)) for a in v):
-            c.add(f"{path}.lvlh.{k}", f"expected 3 numbers, got {v!r}")
-            return None
-        out += [float(a) for a in v]
-    return np.array(out)
+    rv = _state_block(c, raw["lvlh"], f"{path}.lvlh")
+    return None if rv is None else np.concatenate(rv)
 
 
 def parse_design(raw: Any, problem: Optional[Problem] = None) -> DesignSpec:
