@@ -24,7 +24,7 @@ import numpy as np
 
 from ..elements import Chief
 from .base import LVLH_NAMES, Model, make_rhs
-from .hcw import _lvlh_identity, _lvlh_rows
+from .hcw import _lvlh_identity, _lvlh_rows, chief_eps
 
 
 def ss_parameters(chief: Chief) -> dict:
@@ -37,7 +37,7 @@ def ss_parameters(chief: Chief) -> dict:
     c = np.sqrt(1.0 + s)  # Eq. 5.19
     k = n * c + 3.0 * np.sqrt(b.mu) * b.j2 * b.re**2 * np.cos(el.i) ** 2 / (2.0 * rc**3.5)  # Eq. 5.22 (corrected)
     A_J2 = -3.0 * n**2 * b.j2 * b.re**2 / rc
-    return dict(n=n, s=s, c=c, k=k, A_J2=A_J2, sin2i=np.sin(el.i) ** 2, theta0=el.u, eps=1.5 * b.mu / rc**4, r_c=rc, i=el.i)
+    return dict(n=n, s=s, c=c, k=k, A_J2=A_J2, sin2i=np.sin(el.i) ** 2, theta0=el.u, eps=chief_eps(chief), r_c=rc, i=el.i)
 
 
 def _build(order: int) -> Model:
