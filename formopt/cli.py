@@ -1,6 +1,7 @@
-"""Command-line interface: ``formopt list | show | validate | propagate | correct | solve | compare``.
+"""Command-line interface: ``formopt list | show | validate | propagate | correct | solve | compare | sweep``.
 
-Exit codes: 0 success; 1 a run that failed (Ipopt failure, failed truth check); 2 bad input
+Exit codes: 0 success; 1 a run that failed (Ipopt failure, failed truth check; for a sweep:
+a case that did not end ok); 130 a sweep interrupted (resumable); 2 bad input
 (malformed problem file, wrong units or values, unknown model or method): one line on stderr
 naming the field. With ``--out DIR`` a command writes ``result.json``, the figures
 (``orbit.png``, ``errors.png``, ``dv.png`` for solve/compare; not with ``--no-plots``) and
@@ -12,22 +13,22 @@ import argparse
 import os
 import sys
 from pathlib import Path
-from typing import Callable, Optional
+from typing import Optional
 
 import numpy as np
 
 from . import __version__
 from .constants import ConfigError, shipped_dir
 from .io import to_json, write_outputs
-from .metrics import max_axis_error, periodic_reference
-from .models import MODEL_NAMES, get_model
+from .metrics import periodic_reference
+from .models import MODEL_NAMES
 from .problem import Problem, ProblemError, load_problem
 from .progress import Progress
-from .propagate import Trajectory, propagate
+from .propagate import Trajectory
+from .tasks import CORRECT_METHODS, run_correct, run_propagate
 from .verify import trajectory_metrics
 
-EXIT_OK, EXIT_FAIL, EXIT_INPUT = 0, 1, 2
-CORRECT_METHODS = ("hcw", "vaddi", "ss", "ss2", "th", "sengupta", "energy")
+EXIT_OK, EXIT_FAIL, EXIT_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 
 
 class RunFailure(RuntimeError):
@@ -54,12 +55,6 @@ class Terminal:
 
 def fmt(x, spec: str = ".3f") -> str:
     return "nan" if x is None or not np.isfinite(x) else format(x, spec)
-
-
-def _model_for(problem: Problem, name: str):
-    if name not in MODEL_NAMES:
-        raise ConfigError(f"--model: unknown model {name!r} (known: {', '.join(MODEL_NAMES)})")
-    return get_model(name, rate=problem.frame_rate) if name == "truth" else get_model(name)
 
 
 def _error_series(label: str, tr: Trajectory, ref_lvlh: Optional[np.ndarray], drift: Optional[float], style="-") -> dict:
@@ -130,40 +125,12 @@ def cmd_validate(args) -> int:
 
 
 # --------------------------------------------------------------------------- propagate
-def run_propagate(problem: Problem, model_name: str, orbits: float, samples: int, method: str = "auto",
-                  reference: Optional[str] = None, progress: Optional[Callable] = None) -> dict:
-    """Propagate every deputy; with ``reference`` (a model name) also the per-axis max error of
-    ``model`` against ``reference`` at the same instants (e.g. --model truth --reference hcw:
-    the thesis' "model errors from truth" figures)."""
-    model = _model_for(problem, model_name)
-    ref_model = _model_for(problem, reference) if reference else None
-    deps = []
-    for k, d in enumerate(problem.deputies):
-        if progress:
-            progress(f"propagating {d.name} in {model.name} ({k + 1}/{len(problem.deputies)})")
-        tr = propagate(model, problem.chief, d.lvlh, orbits, samples, method=method)
-        metrics = trajectory_metrics(tr, problem.chief)
-        entry = {"name": d.name, "traj": tr, "metrics": metrics, "reference_traj": None}
-        if ref_model is not None:
-            rt = propagate(ref_model, problem.chief, d.lvlh, t_s=tr.t, method="auto")
-            metrics["reference_model"] = ref_model.name
-            metrics["max_error_vs_reference_km"] = max_axis_error(tr.lvlh, rt.lvlh).tolist()
-            entry["reference_traj"] = rt
-        deps.append(entry)
-    return {"problem": problem.name, "model": model.name, "model_description": model.describe(),
-            "orbits": orbits, "samples_per_orbit": samples, "deputies": deps}
-
-
 def cmd_propagate(args) -> int:
     problem = load_problem(args.file)
     spec = problem.propagate
     model = args.model or spec.model
     orbits = args.orbits if args.orbits is not None else spec.orbits
     samples = args.samples if args.samples is not None else spec.samples
-    if orbits <= 0:
-        raise ConfigError(f"--orbits: expected > 0, got {orbits}")
-    if samples < 4:
-        raise ConfigError(f"--samples: expected an integer >= 4, got {samples}")
     prog = Progress(args.quiet)
     res = run_propagate(problem, model, orbits, samples, args.method, args.reference, prog)
     prog.done()
@@ -209,65 +176,18 @@ def cmd_propagate(args) -> int:
 
 
 # --------------------------------------------------------------------------- correct
-def _coast(problem: Problem, x0, orbits: float):
-    """Coast chief and deputy in truth for ``orbits``; return (chief at t_i, deputy LVLH at t_i)."""
-    from .elements import Chief
-
-    if orbits <= 0:
-        return problem.chief, np.asarray(x0, float)
-    tr = propagate(get_model("truth", rate=problem.frame_rate), problem.chief, x0, orbits, 400)
-    return Chief.from_eci(problem.body, tr.eci_chief[-1, :3], tr.eci_chief[-1, 3:]), tr.lvlh[-1]
-
-
-METRIC_KEYS = ("along_track_drift_m_per_orbit", "along_track_drift_m_per_orbit_at_periods", "drift_index_km",
-               "drift_index_pct", "sma_difference_m")
-
-
-def _verify_pair(chief, before, after, model_name: str, orbits: float, rate: str) -> tuple[dict, dict]:
-    """Metrics of before/after in truth and in the method's model, and the trajectories."""
-    out, trajs = {}, {}
-    for name in dict.fromkeys(("truth", model_name)):
-        model = get_model("truth", rate=rate) if name == "truth" else get_model(name)
-        res = {}
-        for label, x in (("after", after), ("before", before)):
-            tr = propagate(model, chief, x, orbits, 100)
-            trajs[(name, label)] = tr
-            m = trajectory_metrics(tr, chief)
-            res[label] = {k: m[k] for k in METRIC_KEYS if k in m}
-        out[name] = dict(res["after"], before=res["before"])
-    return out, trajs
-
-
 def cmd_correct(args) -> int:
-    from .corrections import DERIVED_FOR, EQUATIONS, CorrectionError, apply
+    from .corrections import DERIVED_FOR, EQUATIONS
 
     problem = load_problem(args.file)
     if args.verify_orbits is not None and args.verify_orbits <= 0:
         raise ConfigError(f"--verify-orbits: expected > 0, got {args.verify_orbits}")
-    if args.at_orbits < 0:
-        raise ConfigError(f"--at-orbits: expected >= 0, got {args.at_orbits}")
-    if args.solve_for and args.method != "energy":
-        raise ConfigError("--solve-for: only with --method energy")
     model = DERIVED_FOR[args.method]
     plot = bool(args.out) and not args.no_plots
     verify_orbits = args.verify_orbits or (5.0 if plot else None)
     prog = Progress(args.quiet)
-    deps = []
-    for d in problem.deputies:
-        prog(f"correcting {d.name} with {args.method}")
-        chief, x = _coast(problem, d.lvlh, args.at_orbits)
-        try:
-            c = apply(args.method, chief, x, solve_for=args.solve_for, mean_orbit_term=args.mean_orbit_term, rho0=d.rho0_km)
-        except CorrectionError as exc:
-            raise ConfigError(f"deputies[{d.name}]: {exc}") from None
-        entry = {"name": d.name, "before": c.before, "after": c.after, "dv_kms": c.dv_kms, "predicted": c.predicted}
-        trajs = None
-        if verify_orbits:
-            prog(f"verifying {d.name} in truth and {model} over {verify_orbits:g} orbits")
-            ver, trajs = _verify_pair(chief, c.before, c.after, model, verify_orbits, problem.frame_rate)
-            if args.verify_orbits:
-                entry["verify"] = ver
-        deps.append((entry, trajs))
+    deps = run_correct(problem, args.method, verify_orbits, args.solve_for, args.at_orbits, args.mean_orbit_term, prog,
+                       report_verify=bool(args.verify_orbits))
     prog.done()
     out = Terminal(args.quiet)
     out(f"{problem.name}: method {args.method} ({EQUATIONS[args.method]}); derived for model '{model}'"
@@ -303,6 +223,8 @@ def cmd_correct(args) -> int:
             series.append({"label": f"{e['name']} corrected ({args.method})", "lvlh": tj[("truth", "after")].lvlh})
             series.append({"label": f"{e['name']} before", "lvlh": tj[("truth", "before")].lvlh, "style": "--"})
             for label, style in (("after", "-"), ("before", "--")):
+                if (model, label) not in tj:  # the method's model failed to propagate (reported in verify)
+                    continue
                 tt, tm = tj[("truth", label)], tj[(model, label)]
                 drift = trajectory_metrics(tt, problem.chief)["along_track_drift_m_per_orbit"]
                 errs.append(_error_series(f"{e['name']} {label}", tt, tm.lvlh, drift, style))
@@ -451,6 +373,34 @@ def cmd_compare(args) -> int:
     return _run_design(args, "compare")
 
 
+# --------------------------------------------------------------------------- sweep
+def cmd_sweep(args) -> int:
+    from .sweep import SweepInterrupted, load_sweep, run_sweep
+
+    if args.workers is not None and args.workers < 1:
+        raise ConfigError(f"--workers: expected an integer >= 1, got {args.workers}")
+    spec = load_sweep(args.file)
+    out_dir = Path(args.out) if args.out else Path("out") / "sweeps" / spec.name
+    out = Terminal(args.quiet)
+    try:
+        summary = run_sweep(spec, out_dir, args.workers, args.scheduler, quiet=args.quiet, retry_failed=args.retry_failed,
+                            plots=not args.no_plots, say=out)
+    except SweepInterrupted as exc:
+        print(f"formopt: {exc}", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    run = summary["this_run"]
+    rate = f", {run['cases_per_s']:.2f} cases/s" if run["cases_per_s"] else ""
+    out(f"{summary['finished']}/{summary['cases']} cases finished ({', '.join(f'{k} {v}' for k, v in sorted(summary['by_status'].items()))}); "
+        f"this run {run['cases_run']} in {run['wall_s']:.1f} s{rate}")
+    for m, st in summary["metrics"].items():
+        if st.get("n"):
+            out(f"  {m:<28} min {st['min']:.6g}  median {st['median']:.6g}  max {st['max']:.6g}  (n={st['n']})")
+    for f in summary["failures"][:5]:
+        out(f"  case {f['case']}: {f['status']}: {f['error']}")
+    out(f"wrote {out_dir}/: cases.csv, summary.json" + "".join(f", {n}" for n in summary["figures"]))
+    return EXIT_OK if summary["status"] == "ok" else EXIT_FAIL
+
+
 # --------------------------------------------------------------------------- parser
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="formopt", description="Spacecraft formation design and optimization.")
@@ -498,6 +448,16 @@ def build_parser() -> argparse.ArgumentParser:
     co = sub.add_parser("compare", help="analytical vs optimized: dv and truth drift per orbit", parents=[common, outp])
     co.add_argument("file")
     co.set_defaults(func=cmd_compare)
+
+    sw = sub.add_parser("sweep", help="run many cases of a base problem (grid / Monte Carlo) on a local pool or Dask",
+                        parents=[common])
+    sw.add_argument("file", help="a sweep file (see problems/sweeps/)")
+    sw.add_argument("--workers", type=int, help="worker processes (default: the number of cores)")
+    sw.add_argument("--scheduler", help="run on Dask: tcp://HOST:PORT of a running scheduler, or 'local' for a LocalCluster")
+    sw.add_argument("--out", help="results folder (default: out/sweeps/<sweep name>); re-running resumes it")
+    sw.add_argument("--no-plots", action="store_true", help="skip the figures")
+    sw.add_argument("--retry-failed", action="store_true", help="re-run the cases that did not end ok")
+    sw.set_defaults(func=cmd_sweep)
     return ap
 
 

@@ -67,3 +67,25 @@ def write_outputs(out_dir: Union[str, Path], files: dict[str, Content]) -> list[
         raise
     finally:
         shutil.rmtree(stage, ignore_errors=True)
+
+
+def write_file_atomic(path: Union[str, Path], content: Content) -> Path:
+    """Write one file atomically: a temporary file in the same folder, then ``os.replace``
+    (a reader sees the old file or the new one, never half of it)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=f".tmp{path.suffix}", dir=path.parent)
+    os.close(fd)
+    tmp = Path(tmp)
+    try:
+        if callable(content):
+            content(tmp)
+        elif isinstance(content, bytes):
+            tmp.write_bytes(content)
+        else:
+            tmp.write_text(content)
+        os.replace(tmp, path)
+        return path
+    finally:
+        if tmp.exists():
+            tmp.unlink()

@@ -8,7 +8,8 @@ Schema (the keys are a contract: add, don't rename). Units are in the field name
                                         # {mu_km3_s2, re_km, j2}; default earth_jgm2
     chief:                              # exactly one of eci / elements (osculating, at epoch)
       eci: {r_km: [3], v_kms: [3]}
-      elements: {a_km, e, i_deg, raan_deg, argp_deg, f_deg}   # or E_deg / M_deg for f_deg
+      elements: {a_km, e, i_deg, raan_deg, argp_deg, f_deg}   # or E_deg / M_deg for f_deg;
+                                        # rp_km (periapsis radius) instead of a_km: a = rp/(1-e)
     deputies:                           # list, >= 1
       - name: deputy1                   # exactly one of:
         eci:  {r_km: [3], v_kms: [3]}
@@ -61,6 +62,7 @@ class Deputy:
     v_kms: np.ndarray
     lvlh: np.ndarray  # (6,) deputy state in the chief LVLH frame at epoch (km, km/s)
     rho0_km: Optional[float] = None  # TH scale when given by th_geometry / th_state (Sengupta Eq. 9-10)
+    th_params: Optional[tuple] = None  # (rho1, rho2, rho3, alpha, beta) [-, rad] when given by th_geometry
 
     def eci(self, chief: Chief, rate: str = "exact") -> tuple[np.ndarray, np.ndarray]:
         if self.frame == "eci":
@@ -244,9 +246,15 @@ def _parse_chief(c: _Collector, raw: Any, body: Optional[Body]) -> Optional[Chie
         if el is None:
             return None
         anomalies = [k for k in ("f_deg", "E_deg", "M_deg") if k in el]
-        c.unknown(el, {"a_km", "e", "i_deg", "raan_deg", "argp_deg", "f_deg", "E_deg", "M_deg"}, p)
-        a = c.number(el, "a_km", p, lo=0.0, lo_open=True)
+        c.unknown(el, {"a_km", "rp_km", "e", "i_deg", "raan_deg", "argp_deg", "f_deg", "E_deg", "M_deg"}, p)
+        if ("a_km" in el) == ("rp_km" in el):
+            c.add(p, "give exactly one of a_km or rp_km")
+            return None
+        size = "a_km" if "a_km" in el else "rp_km"
+        a = c.number(el, size, p, lo=0.0, lo_open=True)
         e = c.number(el, "e", p, lo=0.0, hi=1.0, hi_open=True)
+        if size == "rp_km" and a is not None and e is not None:
+            a = a / (1.0 - e)  # periapsis radius -> semi-major axis (Sengupta's sweeps keep r_p fixed)
         i = c.number(el, "i_deg", p, lo=0.0, hi=180.0)
         raan = c.number(el, "raan_deg", p, default=0.0, required=False)
         argp = c.number(el, "argp_deg", p, default=0.0, required=False)
@@ -311,7 +319,12 @@ def _parse_deputies(c: _Collector, raw: Any, chief: Optional[Chief], rate: str) 
             c.add(f"{p}.{frames[0]}.r_km", f"deputy is below the body surface (|r| = {rd:.3f} km)")
             continue
         rho0 = d[frames[0]].get("rho0_km") if frames[0].startswith("th_") else None
-        out.append(Deputy(name=name, frame=frames[0], r_km=r, v_kms=v, lvlh=x, rho0_km=rho0))
+        thp = None
+        if frames[0] == "th_geometry":
+            g = d[frames[0]]
+            thp = (float(g.get("rho1", 0.0)), float(g.get("rho2", 0.0)), float(g.get("rho3", 0.0)),
+                   float(np.radians(g.get("alpha_deg", 0.0))), float(np.radians(g.get("beta_deg", 0.0))))
+        out.append(Deputy(name=name, frame=frames[0], r_km=r, v_kms=v, lvlh=x, rho0_km=rho0, th_params=thp))
     return out
 
 

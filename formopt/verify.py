@@ -65,6 +65,23 @@ def trajectory_metrics(traj: Trajectory, chief: Chief, size_km: Optional[float] 
     return out
 
 
+def th_nominal_drift(traj: Trajectory, chief: Chief, rho0_km: float, th_params) -> dict:
+    """Drift index (Sengupta Eq. 50) against the periodic TH solution of the deputy's geometry
+    (Sengupta Eq. 21, dimensional: rho0 |(x, y, z)| / (1 + e cos f), f from Kepler's equation
+    for the chief's osculating elements at epoch), as in the paper's Fig. 3-5 and 8: km and % of
+    rho0. It measures the amplitude error of the ICs and any secular drift together."""
+    from .corrections.th import th_periodic_state
+    from .elements import M_from_f, f_from_M
+    from .frames import th_to_lvlh
+
+    el = chief.elements
+    M0 = M_from_f(el.f, el.e)
+    f = np.array([f_from_M(M0 + chief.n * tk, el.e) for tk in traj.t])
+    nom = np.asarray(th_to_lvlh(np.asarray(th_periodic_state(th_params, f, el.e)).T, f, el.e, chief.n, rho0_km))
+    delta = drift_index(traj.t, traj.lvlh[:, :3], nom[:, :3])
+    return {"drift_index_th_nominal_km": float(delta[-1]), "drift_index_th_nominal_pct": float(100.0 * delta[-1] / rho0_km)}
+
+
 def verify_in_truth(chief: Chief, x0_lvlh, orbits: float, samples_per_orbit: int = 100, rate: str = "exact",
                     size_km: Optional[float] = None) -> tuple[Trajectory, dict]:
     """Propagate an LVLH initial state in ``truth`` and return (trajectory, metrics)."""

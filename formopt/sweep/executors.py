@@ -1,0 +1,222 @@
+"""Where sweep cases run: a local process pool (default) or a Dask distributed cluster.
+
+Both have the same small interface, so the runner does not care which it drives:
+``submit(payload)``; ``next_result(timeout)`` -> (payload, record) or None when nothing finished
+in ``timeout`` seconds; ``running`` (cases submitted and not yet returned); ``close(cancel)``.
+
+LocalPool: ``workers`` processes (spawn start method: no state copied from the parent), each
+fed one case at a time through its own pipe, so the pool always knows which case a worker
+holds. A worker that dies (killed, out of memory, segfault) is noticed through its process
+sentinel: its case comes back as an "error" record ("worker died ...") and a fresh worker takes
+its place. Workers ignore SIGINT: Ctrl-C reaches the runner, which closes the pool.
+
+DaskExecutor: ``scheduler`` = "tcp://host:port" of a running ``dask scheduler`` (workers
+started with ``dask worker tcp://host:port``), or "local" for a ``LocalCluster`` of ``workers``
+single-threaded processes (testing, or one machine without setting up services). Needs the
+optional extra ``pip install "formopt[dask]"``. Dask re-runs a task whose worker died on
+another worker by itself; a task that raises comes back as an "error" record.
+"""
+from __future__ import annotations
+
+import logging
+import multiprocessing as mp
+import os
+import signal
+import time
+from collections import deque
+from multiprocessing.connection import wait
+from typing import Optional
+
+from .worker import run_case
+
+
+def _worker_main(conn) -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    while True:
+        try:
+            payload = conn.recv()
+        except (EOFError, OSError):
+            return
+        if payload is None:
+            return
+        conn.send(run_case(payload))
+
+
+class LocalPool:
+    kind = "local"
+
+    def __init__(self, workers: Optional[int] = None):
+        self.n = max(1, int(workers or os.cpu_count() or 1))
+        self.ctx = mp.get_context("spawn")
+        self.queue: deque = deque()
+        self.slots: list[dict] = []          # {proc, conn, payload}
+        self.deaths = 0
+        for _ in range(self.n):
+            self.slots.append(self._start())
+
+    @property
+    def description(self) -> str:
+        return f"local process pool, {self.n} workers"
+
+    def _start(self) -> dict:
+        parent, child = self.ctx.Pipe()
+        proc = self.ctx.Process(target=_worker_main, args=(child,), daemon=True)
+        proc.start()
+        child.close()
+        return {"proc": proc, "conn": parent, "payload": None}
+
+    @property
+    def running(self) -> int:
+        return len(self.queue) + sum(s["payload"] is not None for s in self.slots)
+
+    def submit(self, payload: dict) -> None:
+        self.queue.append(payload)
+
+    def _dispatch(self) -> None:
+        for s in self.slots:
+            if s["payload"] is None and self.queue:
+                s["payload"] = self.queue.popleft()
+                s["conn"].send(s["payload"])
+
+    def next_result(self, timeout: float = 0.5):
+        self._dispatch()
+        busy = [s for s in self.slots if s["payload"] is not None]
+        if not busy:
+            return None
+        ready = wait([s["conn"] for s in busy] + [s["proc"].sentinel for s in busy], timeout)
+        for s in busy:
+            if s["conn"] in ready:
+                try:
+                    rec = s["conn"].recv()
+                except (EOFError, OSError):
+                    rec = None
+                if rec is not None:
+                    payload, s["payload"] = s["payload"], None
+                    return payload, rec
+            if s["conn"] in ready or s["proc"].sentinel in ready:
+                if not s["proc"].is_alive():
+                    return self._replace(s)
+        return None
+
+    def _replace(self, s: dict):
+        s["proc"].join(1.0)
+        code = s["proc"].exitcode
+        payload = s["payload"]
+        how = f"killed by signal {-code}" if code is not None and code < 0 else f"exit code {code}"
+        self.deaths += 1
+        try:
+            s["conn"].close()
+        except OSError:
+            pass
+        s.update(self._start())
+        rec = {"index": payload["index"], "key": payload["key"], "status": "error", "metrics": {},
+               "error": f"worker died ({how}) while running the case", "wall_s": float("nan"), "worker": "", "builds": 0}
+        return payload, rec
+
+    def close(self, cancel: bool = False) -> None:
+        for s in self.slots:
+            try:
+                if cancel:
+                    s["proc"].terminate()
+                else:
+                    s["conn"].send(None)
+            except (OSError, ValueError):
+                pass
+        for s in self.slots:
+            s["proc"].join(5.0)
+            if s["proc"].is_alive():
+                s["proc"].kill()
+                s["proc"].join(1.0)
+            try:
+                s["conn"].close()
+            except OSError:
+                pass
+        self.slots = []
+        self.queue.clear()
+
+
+class DaskExecutor:
+    kind = "dask"
+
+    def __init__(self, scheduler: str, workers: Optional[int] = None):
+        try:
+            from dask.distributed import Client, LocalCluster, as_completed
+        except ImportError:
+            from ..constants import ConfigError
+
+            raise ConfigError('--scheduler: Dask is not installed (pip install "formopt[dask]")') from None
+        self._as_completed = as_completed
+        self.cluster = None
+        if scheduler == "local":
+            n = max(1, int(workers or os.cpu_count() or 1))
+            self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                                        silence_logs=logging.ERROR)
+            self.client = Client(self.cluster)
+            self.where = f"Dask LocalCluster, {n} worker processes"
+        else:
+            try:
+                self.client = Client(scheduler, timeout="10s")
+            except (OSError, TimeoutError) as exc:
+                from ..constants import ConfigError
+
+                raise ConfigError(f"--scheduler: cannot reach the Dask scheduler at {scheduler} ({exc})") from None
+            nw = len(self.client.scheduler_info().get("workers", {}))
+            self.where = f"Dask cluster at {scheduler}, {nw} workers"
+        self.futures: dict = {}
+        self.ac = as_completed()
+        self.ready: deque = deque()   # finished futures not yet handed out (next_batch returns several)
+
+    @property
+    def description(self) -> str:
+        return self.where
+
+    @property
+    def running(self) -> int:
+        return len(self.futures)
+
+    def submit(self, payload: dict) -> None:
+        fut = self.client.submit(run_case, payload, pure=False, key=f"formopt-case-{payload['key']}-{payload.get('attempt', 1)}")
+        self.futures[fut.key] = (fut, payload)
+        self.ac.add(fut)
+
+    def next_result(self, timeout: float = 0.5):
+        if not self.futures:
+            return None
+        if not self.ready:
+            self.ready.extend(self.ac.next_batch(block=False) or [])
+        if not self.ready:
+            time.sleep(min(timeout, 0.05))
+            return None
+        fut = self.ready.popleft()
+        _, payload = self.futures.pop(fut.key)
+        try:
+            rec = fut.result()
+        except Exception as exc:  # noqa: BLE001 - KilledWorker, CancelledError, a worker-side crash
+            rec = {"index": payload["index"], "key": payload["key"], "status": "error", "metrics": {},
+                   "error": f"{type(exc).__name__}: {' '.join(str(exc).split())}"[:500], "wall_s": float("nan"),
+                   "worker": "", "builds": 0}
+        return payload, rec
+
+    def close(self, cancel: bool = False) -> None:
+        try:
+            if cancel and self.futures:
+                self.client.cancel([f for f, _ in self.futures.values()])
+            self.client.close()
+        finally:
+            if self.cluster is not None:
+                self.cluster.close()
+        self.futures.clear()
+
+
+def make_executor(workers: Optional[int] = None, scheduler: Optional[str] = None):
+    """LocalPool by default; DaskExecutor for --scheduler local | tcp://host:port."""
+    if scheduler:
+        if scheduler != "local" and not scheduler.startswith(("tcp://", "tls://", "inproc://", "ucx://")):
+            from ..constants import ConfigError
+
+            raise ConfigError(f"--scheduler: expected 'local' or an address like tcp://host:8786, got {scheduler!r}")
+        return DaskExecutor(scheduler, workers)
+    return LocalPool(workers)
+
+
+__all__ = ["LocalPool", "DaskExecutor", "make_executor"]

@@ -1,0 +1,289 @@
+"""Run a sweep: cases -> executor -> ``DIR/cases.csv`` (appended as cases finish), then
+``DIR/summary.json`` and the figures.
+
+Nothing lost:
+- every finished case is appended to ``cases.csv`` as one whole row (written, flushed and
+  fsync'ed before the next), so an interrupted or killed sweep leaves only whole rows (a torn
+  last line from a power cut is cut off on the next start);
+- re-running the same command reads ``cases.csv`` and skips every case whose key is there
+  (``--retry-failed`` re-runs those that did not end "ok");
+- a case that raises or whose worker dies is retried once (``attempts`` = 2, the first error
+  in ``retried_after``), then recorded with its error;
+- Ctrl-C / SIGTERM: the executor is closed, ``summary.json`` says "interrupted", the exit code
+  is 130, and the next run resumes;
+- at the end ``cases.csv`` is rewritten sorted by case number (atomically), so its content
+  does not depend on the executor or on the order cases finished (timings and worker aside).
+"""
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+import signal
+import statistics
+import sys
+import time
+from pathlib import Path
+from typing import Optional
+
+from ..io import to_json, write_file_atomic
+from .executors import make_executor
+from .spec import SweepError, SweepSpec
+
+TAIL = ["status", "error", "attempts", "retried_after", "wall_s", "builds", "worker"]
+TIMING_COLUMNS = ("wall_s", "builds", "worker")   # differ between runs of the same sweep
+MAX_ATTEMPTS = 2
+
+
+class SweepInterrupted(RuntimeError):
+    """Ctrl-C or SIGTERM during a sweep; DIR is consistent and resumable."""
+
+
+def columns(spec: SweepSpec) -> list[str]:
+    draw = ["draw"] if spec.monte_carlo else []
+    return ["case", "key"] + spec.input_columns + draw + list(spec.metrics) + TAIL
+
+
+def _fmt(v) -> str:
+    if v is None:
+        return ""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, float):
+        return "" if not math.isfinite(v) else repr(v)
+    if isinstance(v, (list, dict)):
+        return json.dumps(v)
+    return str(v)
+
+
+def _row(cols: list[str], case, rec: dict, attempts: int, first_error: str) -> list[str]:
+    vals = {"case": case.index, "key": case.key, **case.inputs, **rec.get("metrics", {}), "status": rec["status"],
+            "error": rec.get("error", ""), "attempts": attempts, "retried_after": first_error,
+            "wall_s": rec.get("wall_s"), "builds": rec.get("builds"), "worker": rec.get("worker", "")}
+    return [_fmt(vals.get(c)) for c in cols]
+
+
+def read_journal(path: Path, cols: list[str]) -> dict[str, dict]:
+    """Finished rows of an existing cases.csv, by key (cuts a torn last line)."""
+    if not path.exists():
+        return {}
+    data = path.read_bytes()
+    if data and not data.endswith(b"\n"):
+        cut = data.rfind(b"\n") + 1
+        with open(path, "r+b") as fh:
+            fh.truncate(cut)
+        data = data[:cut]
+    text = data.decode()
+    if not text.strip():
+        return {}
+    reader = csv.reader(io.StringIO(text))
+    header = next(reader)
+    if header != cols:
+        raise SweepError(f"{path}: written by a different sweep (its columns differ); use another --out or delete it")
+    done = {}
+    for row in reader:
+        if len(row) == len(cols):
+            rec = dict(zip(cols, row))
+            done[rec["key"]] = rec
+    return done
+
+
+class Journal:
+    """Append-only cases.csv: one whole row per finished case, durable before the next."""
+
+    def __init__(self, path: Path, cols: list[str]):
+        self.path = path
+        new = not path.exists() or path.stat().st_size == 0
+        self.fh = open(path, "a", newline="")
+        self.w = csv.writer(self.fh)
+        if new:
+            self.w.writerow(cols)
+            self._sync()
+
+    def _sync(self) -> None:
+        self.fh.flush()
+        os.fsync(self.fh.fileno())
+
+    def append(self, row: list[str]) -> None:
+        self.w.writerow(row)
+        self._sync()
+
+    def close(self) -> None:
+        self.fh.close()
+
+
+class Bar:
+    """One-line progress bar on a terminal (stderr): done / total, failures, rate, ETA."""
+
+    def __init__(self, total: int, skipped: int, quiet: bool = False, stream=None):
+        self.stream = stream or sys.stderr
+        self.tty = (not quiet) and hasattr(self.stream, "isatty") and self.stream.isatty()
+        self.quiet = quiet
+        self.total, self.skipped = total, skipped
+        self.t0 = time.perf_counter()
+        self.last = 0.0
+        self.done = self.failed = 0
+
+    def update(self, ok: bool, force: bool = False) -> None:
+        self.done += 1
+        self.failed += (not ok)
+        now = time.perf_counter()
+        if not self.tty or (not force and now - self.last < 0.2 and self.done + self.skipped < self.total):
+            return
+        self.last = now
+        n = self.done + self.skipped
+        el = now - self.t0
+        rate = self.done / el if el > 0 else 0.0
+        left = self.total - n
+        eta = left / rate if rate > 0 else float("nan")
+        w = 28
+        fill = int(w * n / max(1, self.total))
+        eta_s = time.strftime("%H:%M:%S", time.gmtime(eta)) if math.isfinite(eta) else "--:--:--"
+        line = (f"[{'#' * fill}{'.' * (w - fill)}] {n}/{self.total} cases, {self.failed} failed, "
+                f"{rate:.1f}/s, ETA {eta_s}")
+        self.stream.write("\r" + line)
+        self.stream.flush()
+
+    def end(self) -> None:
+        if self.tty:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+def _stats(values: list[float]) -> dict:
+    v = [x for x in values if x is not None and math.isfinite(x)]
+    if not v:
+        return {"n": 0}
+    return {"n": len(v), "min": min(v), "max": max(v), "mean": statistics.fmean(v), "median": statistics.median(v)}
+
+
+def _num(s: str):
+    if s == "":
+        return None
+    try:
+        return float(s)
+    except ValueError:
+        return s
+
+
+def run_sweep(spec: SweepSpec, out_dir: str | Path, workers: Optional[int] = None, scheduler: Optional[str] = None,
+              quiet: bool = False, retry_failed: bool = False, plots: bool = True, say=print) -> dict:
+    """Run every unfinished case of ``spec`` into ``out_dir``; returns the summary document.
+
+    Raises :class:`SweepInterrupted` on Ctrl-C / SIGTERM (after leaving ``out_dir`` consistent)."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    cols = columns(spec)
+    journal_path = out / "cases.csv"
+    done = read_journal(journal_path, cols)
+    cases = spec.cases()
+    keys = {c.key for c in cases}
+    if retry_failed and done:
+        keep = {k: r for k, r in done.items() if r["status"] == "ok"}
+        if len(keep) != len(done):
+            _rewrite(journal_path, cols, list(keep.values()))
+        done = keep
+    todo = [c for c in cases if c.key not in done]
+    stale = len(set(done) - keys)
+    t_start = time.perf_counter()
+    ex = make_executor(workers, scheduler) if todo else None
+    if not quiet:
+        where = ex.description if ex else "nothing to run"
+        say(f"sweep {spec.name}: {len(cases)} cases ({spec.task}), {len(cases) - len(todo)} already done, "
+            f"{len(todo)} to run on {where}" + (f"; {stale} rows of other cases kept" if stale else ""))
+    bar = Bar(len(cases), len(cases) - len(todo), quiet)
+    journal = Journal(journal_path, cols)
+    by_key = {c.key: c for c in todo}
+    first_err: dict[str, str] = {}
+    interrupted = False
+    old_term = signal.getsignal(signal.SIGTERM)
+
+    def _term(signum, frame):
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, _term)
+    n_run = 0
+    try:
+        base_source = str(spec.base_source) if spec.base_source else None
+        for c in todo:
+            ex.submit(_payload(spec, c, base_source, 1))
+        while ex is not None and ex.running:
+            got = ex.next_result(0.5)
+            if got is None:
+                continue
+            payload, rec = got
+            case = by_key[payload["key"]]
+            attempt = payload.get("attempt", 1)
+            if rec["status"] in ("error", "invalid") and attempt < MAX_ATTEMPTS:
+                first_err[case.key] = rec.get("error", "")
+                ex.submit(_payload(spec, case, base_source, attempt + 1))
+                continue
+            journal.append(_row(cols, case, rec, attempt, first_err.get(case.key, "")))
+            n_run += 1
+            bar.update(rec["status"] == "ok")
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        signal.signal(signal.SIGTERM, old_term)
+        bar.end()
+        journal.close()
+        if ex is not None:
+            ex.close(cancel=interrupted)
+    wall = time.perf_counter() - t_start
+    rows = read_journal(journal_path, cols)
+    mine = [rows[c.key] for c in cases if c.key in rows]
+    summary = _summary(spec, mine, len(cases), wall, n_run, ex, interrupted, len(cases) - len(todo))
+    if interrupted:
+        write_file_atomic(out / "summary.json", to_json(summary))
+        raise SweepInterrupted(f"interrupted: {len(mine)} of {len(cases)} cases done in {out}; run the same command to resume")
+    _rewrite(journal_path, cols, sorted(rows.values(), key=lambda r: (r["key"] not in keys, int(r["case"]) if r["case"] else 0)))
+    figures = []
+    if plots and mine:
+        from .figures import sweep_figures
+
+        figures = sweep_figures(spec, mine, out)
+    summary["figures"] = [p.name for p in figures]
+    write_file_atomic(out / "summary.json", to_json(summary))
+    return summary
+
+
+def _payload(spec: SweepSpec, case, base_source, attempt: int) -> dict:
+    return {"index": case.index, "key": case.key, "problem": case.problem, "base_source": base_source, "task": spec.task,
+            "options": spec.options, "metrics": spec.metrics, "attempt": attempt}
+
+
+def _rewrite(path: Path, cols: list[str], rows: list[dict]) -> None:
+    buf = io.StringIO()
+    w = csv.writer(buf)
+    w.writerow(cols)
+    for r in rows:
+        w.writerow([r.get(c, "") for c in cols])
+    write_file_atomic(path, buf.getvalue())
+
+
+def _summary(spec: SweepSpec, rows: list[dict], n_cases: int, wall: float, n_run: int, ex, interrupted: bool, skipped: int) -> dict:
+    by_status: dict = {}
+    for r in rows:
+        by_status[r["status"]] = by_status.get(r["status"], 0) + 1
+    ok = [r for r in rows if r["status"] == "ok"]
+    builds = [int(r["builds"]) for r in rows if r.get("builds") not in ("", None)]
+    return {
+        "sweep": spec.name, "description": spec.description, "task": spec.task, "options": spec.options,
+        "base": str(spec.base_source) if spec.base_source else None,
+        "status": "interrupted" if interrupted else ("ok" if len(ok) == n_cases else "incomplete" if len(rows) < n_cases else "some_failed"),
+        "cases": n_cases, "finished": len(rows), "by_status": by_status,
+        "this_run": {"cases_run": n_run, "skipped_finished": skipped, "wall_s": wall,
+                     "cases_per_s": n_run / wall if wall > 0 and n_run else None,
+                     "executor": ex.description if ex is not None else None},
+        "nlp_builds": sum(builds), "grid": {p: v for p, v in spec.grid},
+        "monte_carlo": ({"n": spec.monte_carlo.n, "seed": spec.monte_carlo.seed,
+                         "perturb": {q.path: {q.kind: list(q.args)} for q in spec.monte_carlo.perturb}} if spec.monte_carlo else None),
+        "metrics": {m: {"path": p, **_stats([_num(r[m]) if isinstance(_num(r[m]), float) else None for r in ok])}
+                    for m, p in spec.metrics.items()},
+        "failures": [{"case": int(r["case"]), "status": r["status"], "error": r["error"]} for r in rows if r["status"] != "ok"][:50],
+    }
+
+
+__all__ = ["run_sweep", "SweepInterrupted", "columns", "read_journal", "TIMING_COLUMNS"]

@@ -1,0 +1,407 @@
+"""Sweep files -> a :class:`SweepSpec` and its list of cases.
+
+A sweep file names a base problem and what varies::
+
+    name: sengupta_fig8
+    base: ../sengupta_fig4.yaml          # a problem file, relative to this file
+    set:                                 # optional: fixed overrides of the base (path: value)
+      chief.elements: {rp_km: 7100.0, e: 0.0, i_deg: 45.0, f_deg: 0.0}
+    grid:                                # optional: Cartesian product of every axis (file order;
+      chief.elements.e: [0.0, 0.2, 0.8]  #   the last axis varies fastest)
+      deputies[0].th_geometry.rho0_km: [1, 10, 30]
+    monte_carlo:                         # optional: n random draws (per grid point)
+      n: 100
+      seed: 1
+      perturb:                           # added to the value at the path:
+        deputies[0].lvlh.v_kms[1]: {normal: 1.0e-6}        # N(0, sd), the field's unit
+        deputies[0].lvlh.r_km[0]: {uniform: [-0.01, 0.01]}  # U(lo, hi)
+    task: correct                        # propagate | correct | solve | compare
+    options: {method: sengupta, verify_orbits: 10}   # as the command's flags (snake_case)
+    metrics:                             # column name: path into the task's result document
+      drift_index_pct: deputies[0].verify.truth.drift_index_pct
+    plots:                               # optional; default: every metric against the first axis
+      - {x: "deputies[0].th_geometry.rho0_km", y: drift_index_pct, series: chief.elements.e, logy: true, hline: 1.0}
+
+(quote a path with [k] inside a YAML flow mapping {...}.) Paths are dotted field names with ``[k]`` list indices, the same names as in the problem
+file (units in the names). Overrides are applied in the order set -> grid -> perturbations.
+
+Determinism: draw j of the Monte Carlo uses ``numpy.random.default_rng([seed, j])`` whatever the
+grid point (common random numbers across the grid), so every case's inputs depend only on the
+file, never on the order the cases run in or on the executor. Each case has a ``key`` (a hash of
+its resolved problem, task and options): finished keys are skipped when a sweep resumes.
+"""
+from __future__ import annotations
+
+import copy
+import hashlib
+import itertools
+import json
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Optional
+
+import numpy as np
+import yaml
+
+from ..constants import ConfigError
+from ..problem import ProblemError, problem_from_mapping
+from ..tasks import TASKS
+
+SWEEP_KEYS = {"name", "description", "base", "problem", "set", "grid", "monte_carlo", "task", "options", "metrics", "plots"}
+MC_KEYS = {"n", "seed", "perturb"}
+MAX_CASES = 1_000_000
+PLOT_KEYS = {"x", "y", "series", "logx", "logy", "title", "hline"}
+_SEG = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)$")
+
+
+class SweepError(ConfigError):
+    """A malformed sweep file (one line naming the field)."""
+
+
+# --------------------------------------------------------------------------- paths
+def parse_path(path: str) -> list:
+    """'deputies[0].lvlh.v_kms[1]' -> ['deputies', 0, 'lvlh', 'v_kms', 1]."""
+    if not isinstance(path, str) or not path:
+        raise SweepError(f"path {path!r}: expected a dotted field name such as chief.elements.e")
+    out: list = []
+    for seg in path.split("."):
+        m = _SEG.match(seg)
+        if not m:
+            raise SweepError(f"path {path!r}: bad segment {seg!r} (use name or name[index])")
+        out.append(m.group(1))
+        out.extend(int(k) for k in re.findall(r"\[(\d+)\]", m.group(2)))
+    return out
+
+
+def get_path(doc: Any, path: str) -> Any:
+    """The value at ``path`` in nested dicts/lists; KeyError naming the first missing part."""
+    cur = doc
+    done = ""
+    for part in parse_path(path):
+        if isinstance(part, int):
+            if not isinstance(cur, (list, tuple)) or part >= len(cur):
+                raise KeyError(f"{path}: no item [{part}] at {done or '(top)'}")
+            cur = cur[part]
+            done += f"[{part}]"
+        else:
+            if not isinstance(cur, dict) or part not in cur:
+                have = ", ".join(sorted(map(str, cur))) if isinstance(cur, dict) else type(cur).__name__
+                raise KeyError(f"{path}: no field {part!r} at {done or '(top)'} (has: {have})")
+            cur = cur[part]
+            done += ("." if done else "") + part
+    return cur
+
+
+def set_path(doc: dict, path: str, value: Any) -> None:
+    """Set ``path`` in a problem mapping: a missing last field is created, any other part must
+    exist (so a typo in a sweep file is an error, not a silently ignored override)."""
+    parts = parse_path(path)
+    cur = doc
+    for k, part in enumerate(parts[:-1]):
+        nxt = parts[k + 1]
+        try:
+            cur = cur[part]
+        except (KeyError, IndexError, TypeError):
+            raise SweepError(f"{path}: the base problem has no {'item' if isinstance(part, int) else 'field'} "
+                             f"{part!r} on the way there") from None
+        if isinstance(nxt, int) and not isinstance(cur, list):
+            raise SweepError(f"{path}: {part!r} is not a list")
+    last = parts[-1]
+    if isinstance(last, int):
+        if not isinstance(cur, list) or last >= len(cur):
+            raise SweepError(f"{path}: no item [{last}] in the base problem")
+    elif not isinstance(cur, dict):
+        raise SweepError(f"{path}: the parent is not a mapping")
+    cur[last] = copy.deepcopy(value)
+
+
+# --------------------------------------------------------------------------- spec
+@dataclass
+class Perturbation:
+    path: str
+    kind: str                  # "normal" (sd) | "uniform" (lo, hi)
+    args: tuple
+
+
+@dataclass
+class MonteCarlo:
+    n: int
+    seed: int
+    perturb: list[Perturbation]
+
+
+@dataclass
+class PlotSpec:
+    x: str
+    y: str
+    series: Optional[str] = None
+    logx: bool = False
+    logy: bool = False
+    title: str = ""
+    hline: Optional[float] = None   # a horizontal reference line (e.g. a requirement)
+
+
+@dataclass
+class Case:
+    index: int
+    key: str
+    inputs: dict               # path -> value used (grid axes and perturbed fields)
+    problem: dict              # the resolved problem mapping of this case
+
+
+@dataclass
+class SweepSpec:
+    name: str
+    description: str
+    source: Optional[Path]
+    base: dict                 # the base problem mapping (after ``set``)
+    base_source: Optional[Path]
+    task: str
+    options: dict
+    grid: list[tuple[str, list]] = field(default_factory=list)
+    monte_carlo: Optional[MonteCarlo] = None
+    metrics: dict = field(default_factory=dict)     # column -> path in the result document
+    plots: list[PlotSpec] = field(default_factory=list)
+
+    @property
+    def input_columns(self) -> list[str]:
+        cols = [p for p, _ in self.grid]
+        if self.monte_carlo:
+            cols += [q.path for q in self.monte_carlo.perturb if q.path not in cols]
+        return cols
+
+    @property
+    def n_cases(self) -> int:
+        n = int(np.prod([len(v) for _, v in self.grid])) if self.grid else 1
+        return n * (self.monte_carlo.n if self.monte_carlo else 1)
+
+    def cases(self) -> list[Case]:
+        """Every case, in file order (grid product outer, Monte Carlo draw inner)."""
+        axes = [v for _, v in self.grid]
+        points = list(itertools.product(*axes)) if axes else [()]
+        draws = self.monte_carlo.n if self.monte_carlo else 1
+        out = []
+        for gi, point in enumerate(points):
+            for j in range(draws):
+                raw = copy.deepcopy(self.base)
+                inputs: dict = {}
+                for (path, _), value in zip(self.grid, point):
+                    set_path(raw, path, value)
+                    inputs[path] = value
+                if self.monte_carlo:
+                    rng = np.random.default_rng([self.monte_carlo.seed, j])
+                    for q in self.monte_carlo.perturb:
+                        delta = rng.normal(0.0, q.args[0]) if q.kind == "normal" else rng.uniform(q.args[0], q.args[1])
+                        value = float(get_path(raw, q.path)) + float(delta)
+                        set_path(raw, q.path, value)
+                        inputs[q.path] = value
+                    inputs["draw"] = j
+                key = case_key(raw, self.task, self.options)
+                out.append(Case(len(out), key, inputs, raw))
+        return out
+
+
+def case_key(raw: dict, task: str, options: dict) -> str:
+    blob = json.dumps({"problem": raw, "task": task, "options": options}, sort_keys=True, default=str)
+    return hashlib.sha1(blob.encode()).hexdigest()[:16]
+
+
+def _number_list(v, where: str) -> list:
+    if not isinstance(v, list) or not v:
+        raise SweepError(f"{where}: expected a non-empty list of values")
+    return v
+
+
+def sweep_from_mapping(raw: Any, source: Optional[Path] = None) -> SweepSpec:
+    """Validate a sweep mapping; SweepError naming the field on the first problem found."""
+    if not isinstance(raw, dict):
+        raise SweepError("sweep file: expected a mapping of sweep fields")
+    unknown = sorted(set(raw) - SWEEP_KEYS)
+    if unknown:
+        raise SweepError(f"{unknown[0]}: unknown sweep field (allowed: {', '.join(sorted(SWEEP_KEYS))})")
+    name = raw.get("name")
+    if not isinstance(name, str) or not name:
+        raise SweepError("name: missing or not a string")
+    here = source.parent if source else Path.cwd()
+    if ("base" in raw) == ("problem" in raw):
+        raise SweepError("base: give exactly one of base (a problem file) or problem (an inline problem mapping)")
+    base_source = None
+    if "base" in raw:
+        base_source = (here / str(raw["base"])).resolve()
+        if not base_source.is_file():
+            raise SweepError(f"base: no such problem file {raw['base']!r} (relative to the sweep file)")
+        try:
+            base = yaml.safe_load(base_source.read_text())
+        except yaml.YAMLError as exc:
+            raise SweepError(f"base: malformed YAML in {base_source.name}: {exc}") from None
+    else:
+        base = copy.deepcopy(raw["problem"])
+    if not isinstance(base, dict):
+        raise SweepError("base: the problem is not a mapping")
+    sets = raw.get("set") or {}
+    if not isinstance(sets, dict):
+        raise SweepError("set: expected a mapping of path: value")
+    for path, value in sets.items():
+        set_path(base, str(path), value)
+    task = raw.get("task")
+    if task not in TASKS:
+        raise SweepError(f"task: expected one of {', '.join(TASKS)}, got {task!r}")
+    options = raw.get("options") or {}
+    if not isinstance(options, dict):
+        raise SweepError("options: expected a mapping (the command's options, e.g. {method: sengupta})")
+    grid = []
+    g = raw.get("grid") or {}
+    if not isinstance(g, dict):
+        raise SweepError("grid: expected a mapping of path: [values]")
+    for path, values in g.items():
+        parse_path(str(path))
+        grid.append((str(path), _number_list(values, f"grid.{path}")))
+    mc = None
+    if raw.get("monte_carlo") is not None:
+        mc = _parse_mc(raw["monte_carlo"])
+    if not grid and mc is None:
+        raise SweepError("grid: a sweep needs a grid, a monte_carlo section, or both")
+    metrics = raw.get("metrics")
+    if metrics is None:
+        metrics = {}
+    if isinstance(metrics, list):
+        metrics = {str(p).replace("[", "").replace("]", "").replace(".", "_"): str(p) for p in metrics}
+    if not isinstance(metrics, dict):
+        raise SweepError("metrics: expected a mapping of column name: path in the result")
+    for col, path in metrics.items():
+        parse_path(str(path))
+    spec = SweepSpec(name=name, description=" ".join(str(raw.get("description", "")).split()), source=source, base=base,
+                     base_source=base_source, task=task, options=dict(options), grid=grid, monte_carlo=mc,
+                     metrics={str(k): str(v) for k, v in metrics.items()})
+    # the base problem must be valid, and so must the first case (paths exist, values parse)
+    try:
+        problem = problem_from_mapping(base, base_source)
+    except ProblemError as exc:
+        raise SweepError(f"base problem: {exc}") from None
+    if not spec.metrics:
+        spec.metrics = default_metrics(task, options, [d.name for d in problem.deputies])
+    spec.plots = _parse_plots(raw.get("plots"), spec)
+    _dry_run(spec)
+    if spec.n_cases > MAX_CASES:
+        raise SweepError(f"grid: {spec.n_cases} cases; at most {MAX_CASES} per sweep (split it)")
+    return spec
+
+
+def _dry_run(spec: SweepSpec) -> None:
+    """Apply every grid axis and perturbation once to a copy of the base: a path that does not
+    exist is an error of the sweep file, found before any case runs."""
+    raw = copy.deepcopy(spec.base)
+    for path, values in spec.grid:
+        set_path(raw, path, values[0])
+    for q in spec.monte_carlo.perturb if spec.monte_carlo else []:
+        where = f"monte_carlo.perturb.{q.path}"
+        try:
+            v = get_path(raw, q.path)
+        except KeyError as exc:
+            raise SweepError(f"{where}: {exc.args[0]}") from None
+        if not isinstance(v, (int, float)) or isinstance(v, bool):
+            raise SweepError(f"{where}: the base value is not a number ({v!r})")
+
+
+def _parse_mc(raw) -> MonteCarlo:
+    if not isinstance(raw, dict):
+        raise SweepError("monte_carlo: expected a mapping {n, seed, perturb}")
+    unknown = sorted(set(raw) - MC_KEYS)
+    if unknown:
+        raise SweepError(f"monte_carlo.{unknown[0]}: unknown field (allowed: n, seed, perturb)")
+    n, seed = raw.get("n"), raw.get("seed", 0)
+    if not isinstance(n, int) or isinstance(n, bool) or n < 1:
+        raise SweepError(f"monte_carlo.n: expected an integer >= 1, got {n!r}")
+    if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
+        raise SweepError(f"monte_carlo.seed: expected an integer >= 0, got {seed!r}")
+    pert = raw.get("perturb")
+    if not isinstance(pert, dict) or not pert:
+        raise SweepError("monte_carlo.perturb: expected a mapping path: {normal: sd} or {uniform: [lo, hi]}")
+    out = []
+    for path, d in pert.items():
+        where = f"monte_carlo.perturb.{path}"
+        parse_path(str(path))
+        if not isinstance(d, dict) or len(d) != 1 or next(iter(d)) not in ("normal", "uniform"):
+            raise SweepError(f"{where}: expected {{normal: sd}} or {{uniform: [lo, hi]}}")
+        kind, v = next(iter(d.items()))
+        if kind == "normal":
+            if not isinstance(v, (int, float)) or isinstance(v, bool) or v < 0:
+                raise SweepError(f"{where}.normal: expected a standard deviation >= 0, got {v!r}")
+            args = (float(v),)
+        else:
+            if (not isinstance(v, list) or len(v) != 2 or not all(isinstance(a, (int, float)) for a in v) or v[0] > v[1]):
+                raise SweepError(f"{where}.uniform: expected [lo, hi] with lo <= hi, got {v!r}")
+            args = (float(v[0]), float(v[1]))
+        out.append(Perturbation(str(path), kind, args))
+    return MonteCarlo(n, seed, out)
+
+
+def _parse_plots(raw, spec: SweepSpec) -> list[PlotSpec]:
+    cols = set(spec.input_columns) | set(spec.metrics) | {"draw"}
+    if raw is None:
+        if not spec.grid:
+            return [PlotSpec(x=m, y=m) for m in spec.metrics]  # histograms of a Monte Carlo
+        x = spec.grid[0][0]
+        series = spec.grid[1][0] if len(spec.grid) > 1 else None
+        return [PlotSpec(x=x, y=m, series=series) for m in spec.metrics]
+    if not isinstance(raw, list):
+        raise SweepError("plots: expected a list of {x, y, series, logx, logy}")
+    out = []
+    for k, p in enumerate(raw):
+        where = f"plots[{k}]"
+        if not isinstance(p, dict):
+            raise SweepError(f"{where}: expected a mapping")
+        unknown = sorted(set(p) - PLOT_KEYS)
+        if unknown:
+            raise SweepError(f"{where}.{unknown[0]}: unknown field (allowed: {', '.join(sorted(PLOT_KEYS))})")
+        for key in ("x", "y", "series"):
+            if key in p and p[key] not in cols:
+                raise SweepError(f"{where}.{key}: {p[key]!r} is not a swept input or a metric (have: {', '.join(sorted(cols))})")
+        if "x" not in p or "y" not in p:
+            raise SweepError(f"{where}: needs x and y")
+        hl = p.get("hline")
+        if hl is not None and (not isinstance(hl, (int, float)) or isinstance(hl, bool)):
+            raise SweepError(f"{where}.hline: expected a number, got {hl!r}")
+        out.append(PlotSpec(p["x"], p["y"], p.get("series"), bool(p.get("logx", False)), bool(p.get("logy", False)),
+                            str(p.get("title", "")), None if hl is None else float(hl)))
+    return out
+
+
+def default_metrics(task: str, options: dict, deputies: list[str]) -> dict:
+    """Metrics collected when a sweep names none: the headline numbers of each task."""
+    out: dict = {}
+    for k, name in enumerate(deputies):
+        pre = f"{name}_" if len(deputies) > 1 else ""
+        if task == "propagate":
+            out[f"{pre}drift_m_per_orbit"] = f"deputies[{k}].metrics.along_track_drift_m_per_orbit"
+            out[f"{pre}drift_index_pct"] = f"deputies[{k}].metrics.drift_index_pct"
+        elif task == "correct":
+            out[f"{pre}dv_mps"] = f"deputies[{k}].dv_mps"
+            if options.get("verify_orbits"):
+                out[f"{pre}truth_drift_m_per_orbit"] = f"deputies[{k}].verify.truth.along_track_drift_m_per_orbit"
+                out[f"{pre}truth_drift_index_pct"] = f"deputies[{k}].verify.truth.drift_index_pct"
+        else:
+            out[f"{pre}truth_drift_m_per_orbit"] = f"deputies[{k}].truth.along_track_drift_m_per_orbit"
+    if task in ("solve", "compare"):
+        out["total_dv_mps"] = "total_dv_mps"
+        out["iterations"] = "solver.iterations"
+    return out
+
+
+def load_sweep(path: str | Path) -> SweepSpec:
+    """Read and validate a sweep file."""
+    path = Path(path)
+    if not path.is_file():
+        raise SweepError(f"{path}: no such sweep file")
+    try:
+        raw = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        raise SweepError(f"{path.name}: malformed YAML{where}: {getattr(exc, 'problem', exc)}") from None
+    return sweep_from_mapping(raw, path.resolve())
+
+
+__all__ = ["SweepSpec", "SweepError", "Case", "MonteCarlo", "Perturbation", "PlotSpec", "load_sweep", "sweep_from_mapping",
+           "parse_path", "get_path", "set_path", "case_key", "default_metrics"]
