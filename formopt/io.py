@@ -84,6 +84,9 @@ def write_file_atomic(path: Union[str, Path], content: Content) -> Path:
             tmp.write_bytes(content)
         else:
             tmp.write_text(content)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the file the usual permissions
         os.replace(tmp, path)
         return path
     finally:

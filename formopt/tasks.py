@@ -110,7 +110,8 @@ def run_correct(problem: Problem, method: str, verify_orbits: Optional[float] = 
     ``verify_models``, e.g. ("truth",) for a sweep that needs only the truth metrics).
 
     Returns [(entry, trajectories or None)] per deputy; ``entry`` holds before/after states
-    (LVLH km, km/s), ``dv_kms``, ``dv_mps`` (its norm in m/s), ``predicted`` and, when
+    (LVLH km, km/s), ``dv_kms``, ``dv_mps`` (its norm in m/s), ``dv_norm`` (its norm in the
+    body's velocity unit: km/s, or normalized units for body: normalized), ``predicted`` and, when
     ``report_verify``, ``verify`` = {model: {metrics after..., before: {...}}}."""
     from .corrections import DERIVED_FOR, CorrectionError, apply
 
@@ -136,7 +137,8 @@ def run_correct(problem: Problem, method: str, verify_orbits: Optional[float] = 
         except CorrectionError as exc:
             raise ConfigError(f"deputies[{d.name}]: {exc}") from None
         entry = {"name": d.name, "before": c.before, "after": c.after, "dv_kms": c.dv_kms,
-                 "dv_mps": float(np.linalg.norm(c.dv_kms) * 1e3), "predicted": c.predicted}
+                 "dv_mps": float(np.linalg.norm(c.dv_kms) * 1e3), "dv_norm": float(np.linalg.norm(c.dv_kms)),
+                 "predicted": c.predicted}
         trajs = None
         if verify_orbits:
             if progress:

@@ -127,6 +127,11 @@ def test_cli_bad_sweep_exit_2(tmp_path, capsys):
     p.write_text("name: x\n  base: [\n")
     assert main(["sweep", str(p)]) == 2
     assert "malformed YAML" in capsys.readouterr().err
+    good = write_sweep(tmp_path, SMALL, "good.yaml")
+    assert main(["sweep", str(good), "--scheduler", "localhost:8786", "--out", str(tmp_path / "o")]) == 2
+    assert "--scheduler: expected 'local' or an address" in capsys.readouterr().err
+    assert main(["sweep", str(good), "--workers", "0", "--out", str(tmp_path / "o")]) == 2
+    assert "--workers" in capsys.readouterr().err
     assert not (tmp_path / "o").exists()
 
 
@@ -327,3 +332,26 @@ def test_sengupta_fig8_full(tmp_path):
     assert len(t) == 54
     _check_fig8(t)
     assert float(t[(0.8, 30.0)]["drift_index_pct"]) < 1.0 < float(t[(0.9, 30.0)]["drift_index_pct"])
+
+
+def test_shipped_monte_carlo_sweep(tmp_path):
+    """Book Ex. 4.2 Monte Carlo: every draw gets its optimal single impulse (energy matched after
+    it), the numbers equal a direct library call on the same case, and the draws are the seeded ones."""
+    from formopt.problem import problem_from_mapping
+    from formopt.tasks import run_correct
+
+    spec = load_sweep(ROOT / "problems" / "sweeps" / "book_example4_2_mc.yaml")
+    spec.monte_carlo.n = 24
+    s = run_sweep(spec, tmp_path, workers=2, quiet=True)
+    assert s["status"] == "ok" and s["cases"] == 24
+    rows = rows_of(tmp_path / "cases.csv")
+    assert all(abs(float(r["energy_mismatch_after"])) < 1e-12 for r in rows)
+    case = spec.cases()[7]
+    direct = run_correct(problem_from_mapping(case.problem), "energy", at_orbits=1.0)[0][0]
+    assert float(rows[7]["dv"]) == pytest.approx(direct["dv_norm"], rel=1e-12)
+    for j in (0, 13):   # draw j: rng([seed, j]) in the order of the perturb entries (x, y, z)
+        rng = np.random.default_rng([42, j])
+        dx, dy, dz = rng.normal(0.0, 0.001), rng.normal(0.0, 0.001), rng.normal(0.0, 0.01)
+        assert float(rows[j]["deputies[0].lvlh.r_km[0]"]) == pytest.approx(-0.011266492712201 + dx, abs=1e-15)
+        assert float(rows[j]["deputies[0].lvlh.r_km[2]"]) == pytest.approx(0.1 + dz, abs=1e-15)
+    assert set(s["figures"]) == {"dv.png", "dv_vs_r_km_0.png"}

@@ -5,10 +5,12 @@ Both have the same small interface, so the runner does not care which it drives:
 in ``timeout`` seconds; ``running`` (cases submitted and not yet returned); ``close(cancel)``.
 
 LocalPool: ``workers`` processes (spawn start method: no state copied from the parent), each
-fed one case at a time through its own pipe, so the pool always knows which case a worker
-holds. A worker that dies (killed, out of memory, segfault) is noticed through its process
-sentinel: its case comes back as an "error" record ("worker died ...") and a fresh worker takes
-its place. Workers ignore SIGINT: Ctrl-C reaches the runner, which closes the pool.
+fed through its own pipe with at most ``DEPTH`` = 2 cases in flight (the next case is already
+there when one finishes, so a worker never waits for the runner writing its journal). Results
+come back in the order sent, so the pool always knows which case a worker is running: the
+first in flight. A worker that dies (killed, out of memory, segfault) is noticed through its
+process sentinel: the case it was running comes back as an "error" record ("worker died ..."),
+the cases queued behind it go back to the queue unharmed, and a fresh worker takes its place. Workers ignore SIGINT: Ctrl-C reaches the runner, which closes the pool.
 
 DaskExecutor: ``scheduler`` = "tcp://host:port" of a running ``dask scheduler`` (workers
 started with ``dask worker tcp://host:port``), or "local" for a ``LocalCluster`` of ``workers``
@@ -42,6 +44,9 @@ def _worker_main(conn) -> None:
         conn.send(run_case(payload))
 
 
+DEPTH = 2
+
+
 class LocalPool:
     kind = "local"
 
@@ -49,7 +54,7 @@ class LocalPool:
         self.n = max(1, int(workers or os.cpu_count() or 1))
         self.ctx = mp.get_context("spawn")
         self.queue: deque = deque()
-        self.slots: list[dict] = []          # {proc, conn, payload}
+        self.slots: list[dict] = []          # {proc, conn, inflight: deque of payloads, first = running}
         self.deaths = 0
         for _ in range(self.n):
             self.slots.append(self._start())
@@ -63,24 +68,25 @@ class LocalPool:
         proc = self.ctx.Process(target=_worker_main, args=(child,), daemon=True)
         proc.start()
         child.close()
-        return {"proc": proc, "conn": parent, "payload": None}
+        return {"proc": proc, "conn": parent, "inflight": deque()}
 
     @property
     def running(self) -> int:
-        return len(self.queue) + sum(s["payload"] is not None for s in self.slots)
+        return len(self.queue) + sum(len(s["inflight"]) for s in self.slots)
 
     def submit(self, payload: dict) -> None:
         self.queue.append(payload)
 
     def _dispatch(self) -> None:
         for s in self.slots:
-            if s["payload"] is None and self.queue:
-                s["payload"] = self.queue.popleft()
-                s["conn"].send(s["payload"])
+            while len(s["inflight"]) < DEPTH and self.queue:
+                payload = self.queue.popleft()
+                s["inflight"].append(payload)
+                s["conn"].send(payload)
 
     def next_result(self, timeout: float = 0.5):
         self._dispatch()
-        busy = [s for s in self.slots if s["payload"] is not None]
+        busy = [s for s in self.slots if s["inflight"]]
         if not busy:
             return None
         ready = wait([s["conn"] for s in busy] + [s["proc"].sentinel for s in busy], timeout)
@@ -91,8 +97,7 @@ class LocalPool:
                 except (EOFError, OSError):
                     rec = None
                 if rec is not None:
-                    payload, s["payload"] = s["payload"], None
-                    return payload, rec
+                    return s["inflight"].popleft(), rec
             if s["conn"] in ready or s["proc"].sentinel in ready:
                 if not s["proc"].is_alive():
                     return self._replace(s)
@@ -101,7 +106,9 @@ class LocalPool:
     def _replace(self, s: dict):
         s["proc"].join(1.0)
         code = s["proc"].exitcode
-        payload = s["payload"]
+        payload = s["inflight"].popleft()
+        self.queue.extendleft(reversed(s["inflight"]))   # not started: back to the queue, no attempt spent
+        s["inflight"].clear()
         how = f"killed by signal {-code}" if code is not None and code < 0 else f"exit code {code}"
         self.deaths += 1
         try:

@@ -32,7 +32,7 @@ def _f(s):
 
 def file_name(p: PlotSpec) -> str:
     stem = p.y if p.x == p.y else f"{p.y}_vs_{_short(p.x)}"
-    return re.sub(r"[^A-Za-z0-9_.-]+", "_", stem) + ".png"
+    return re.sub(r"[^A-Za-z0-9_.-]+", "_", stem).strip("_") + ".png"
 
 
 def plot_one(path: Path, spec: SweepSpec, p: PlotSpec, rows: list[dict]) -> None:
@@ -58,7 +58,7 @@ def plot_one(path: Path, spec: SweepSpec, p: PlotSpec, rows: list[dict]) -> None
             x, y = x[order], y[order]
             good = np.isfinite(x) & np.isfinite(y) & ((y > 0) if p.logy else True)
             label = f"{_short(p.series)} = {g}" if p.series else None
-            many = len(set(x[good])) < len(x[good])  # Monte Carlo draws per x: scatter
+            many = spec.monte_carlo is not None or len(set(x[good])) < len(x[good])  # random draws: scatter
             if many:
                 ax.plot(x[good], y[good], "o", ms=3, alpha=0.6, label=label)
             else:

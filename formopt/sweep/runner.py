@@ -174,7 +174,6 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, workers: Optional[int] = Non
 
     Raises :class:`SweepInterrupted` on Ctrl-C / SIGTERM (after leaving ``out_dir`` consistent)."""
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     cols = columns(spec)
     journal_path = out / "cases.csv"
     done = read_journal(journal_path, cols)
@@ -188,7 +187,8 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, workers: Optional[int] = Non
     todo = [c for c in cases if c.key not in done]
     stale = len(set(done) - keys)
     t_start = time.perf_counter()
-    ex = make_executor(workers, scheduler) if todo else None
+    ex = make_executor(workers, scheduler) if todo else None   # a bad --scheduler fails before DIR exists
+    out.mkdir(parents=True, exist_ok=True)
     if not quiet:
         where = ex.description if ex else "nothing to run"
         say(f"sweep {spec.name}: {len(cases)} cases ({spec.task}), {len(cases) - len(todo)} already done, "
