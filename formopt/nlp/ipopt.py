@@ -11,7 +11,10 @@ Solver settings live in ``configs/solver_<name>.yaml`` (found through
 vector p, objective f, constraints g) and is called many times with new parameter values,
 bounds and warm starts. :func:`cached_solver` keeps one solver per structural key, so solving the
 same problem type for several deputies (or again for the analytical comparison) reuses the
-build. A solve returns a :class:`SolveResult` whose ``success`` is true only if Ipopt reported
+build; the NLPs of :mod:`formopt.nlp.shooting` and :mod:`formopt.nlp.keeping` take the chief and
+the formation scale as parameters, so their keys hold only the structure and one build serves
+a whole sweep over chiefs. :func:`build_count` counts nlpsol builds (all, cached or not) and
+:func:`cache_size` the cached solvers, to check reuse. A solve returns a :class:`SolveResult` whose ``success`` is true only if Ipopt reported
 success *and* the returned point satisfies the bounds and constraints to ``feas_tol``; a
 non-converged point is kept in the result (``x``) for debugging, never reported as a success.
 """
@@ -33,6 +36,7 @@ DEFAULT_SOLVER = "solver_ipopt"
 SUCCESS_STATUSES = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 _CONFIG_KEYS = {"name", "expand", "ipopt", "feas_tol", "description"}
 _SOLVERS: dict = {}
+_BUILDS = [0]  # nlpsol builds in this process (NLPSolver instances)
 PRINT_LEVEL_ENV = "FORMOPT_IPOPT_PRINT_LEVEL"  # overrides ipopt.print_level when set (CLI --verbose)
 
 
@@ -123,6 +127,7 @@ class NLPSolver:
         t0 = time.perf_counter()
         self.solver = ca.nlpsol(name, "ipopt", nlp, opts)
         self.build_s = time.perf_counter() - t0
+        _BUILDS[0] += 1
         self.solves = 0
 
     def solve(self, x0, p=None, lbx=None, ubx=None, lbg=None, ubg=None, lam_g0=None) -> SolveResult:
@@ -179,4 +184,15 @@ def clear_cache() -> None:
     _SOLVERS.clear()
 
 
-__all__ = ["SolverConfig", "load_solver_config", "NLPSolver", "SolveResult", "cached_solver", "DEFAULT_SOLVER"]
+def build_count() -> int:
+    """Number of nlpsol builds (:class:`NLPSolver` instances) made in this process."""
+    return _BUILDS[0]
+
+
+def cache_size() -> int:
+    """Number of solvers held by :func:`cached_solver`."""
+    return len(_SOLVERS)
+
+
+__all__ = ["SolverConfig", "load_solver_config", "NLPSolver", "SolveResult", "cached_solver", "clear_cache",
+           "build_count", "cache_size", "DEFAULT_SOLVER"]

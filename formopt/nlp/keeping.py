@@ -43,9 +43,18 @@ Requirements after the last impulse (keeping) or at the end (reconfiguration):
 
 Transcription ``single`` chains the segments; ``multiple`` adds the LVLH state before each
 impulse as unknowns with continuity constraints (fixed times only: the chief's part of truth /
-nonlinear states at the nodes is then numeric).
+nonlinear states at the nodes is then the numeric RK4 chief state there, computed per chief and
+passed as a parameter).
 
 Scaling: positions by L (formation size), velocities and Δv by n L, energies by n^2 a L.
+
+Build once, solve many: the chief (ModelMaps.cp_sym: model parameters, the chief's state at the
+epoch, e, n, a, period, ...) and L are NLP parameters, so the impulse times and horizons (in
+chief orbits), the scaling and the requirement are written once per structure (model, frame
+rate, Keplerian or not, horizon, impulse plan, requirement, steps, transcription, ...). The
+bounds that depend on them (max_dv / (n L), (tolerance / L)^2, (min separation / L)^2) are
+recomputed by :meth:`ImpulsiveNLP.bind`; :func:`impulsive_solver` caches on the structure and
+binds the cached NLP to the caller's chief and L.
 """
 from __future__ import annotations
 
@@ -61,7 +70,7 @@ from ..models import get_model
 from ..propagate import integrate
 from .ipopt import DEFAULT_SOLVER, NLPSolver, SolveResult, cached_solver, load_solver_config
 from .lvlh_sx import ModelMaps
-from .shooting import DEFAULT_STEPS, Flow, lsq_slope, numeric, orbit_means, scales
+from .shooting import DEFAULT_STEPS, Flow, lsq_slope, numeric, orbit_means, scales, structural_key
 from .transcription import rk4_chain
 
 REQUIREMENTS = ("energy_match", "no_drift", "box")
@@ -106,18 +115,23 @@ def _vecs(w, K):
 
 class DeputyTranscription:
     """Symbolic pieces of the impulsive problem for one deputy (used alone or stacked for a
-    joint multi-deputy NLP). See the module docstring for the formulation."""
+    joint multi-deputy NLP). See the module docstring for the formulation.
+
+    The chief enters only through the chief-parameter vector ``cp_sym`` (default
+    ``maps.cp_sym``), the scale L through ``L_sym`` and, for multiple shooting in truth /
+    nonlinear, the chief's part of the state at the impulses through ``chief_imp_sym``
+    (n_part x K); pass shared symbols to stack several deputies. :meth:`bind` sets the numbers
+    for one chief (bounds, scales, grids, :meth:`chief_parameters`)."""
 
     def __init__(self, maps: ModelMaps, kind: str, horizon_orbits: float, plan: ImpulsePlan,
                  requirement: Requirement, steps_per_orbit: int, length_km: float, transcription: str = "single",
                  max_dv_kms: Optional[float] = None, separation_samples_per_orbit: int = 0, tag: str = "d",
-                 epigraph: str = "sqrt", eps_sym=None):
+                 epigraph: str = "sqrt", eps_sym=None, cp_sym=None, L_sym=None, chief_imp_sym=None):
         self.eps_sym = eps_sym
         self.maps, self.kind, self.H, self.plan, self.req = maps, kind, float(horizon_orbits), plan, requirement
+        self.build_maps = maps
         self.spo = int(steps_per_orbit)
         self.L = float(length_km)
-        self.sc = scales(maps, self.L)
-        self.vs = self.L * maps.n
         self.K = int(plan.count)
         self.transcription = transcription
         self.max_dv = max_dv_kms
@@ -125,40 +139,53 @@ class DeputyTranscription:
         if epigraph not in EPIGRAPHS:
             raise ValueError(f"epigraph must be one of {EPIGRAPHS}, got {epigraph!r}")
         self.epigraph = epigraph
-        Ts = maps.s_per_orbit()
-        self.Ts = Ts
-        self.s0 = maps.s0
-        self.s_end = self.s0 + self.H * Ts
         if transcription == "multiple" and plan.free_times:
             raise ValueError("multiple shooting of impulsive problems needs fixed impulse times")
+        self.cp_sym = maps.cp_sym if cp_sym is None else cp_sym
+        self.L_sym = ca.MX.sym("L") if L_sym is None else L_sym
+        self.n_chief_imp = maps.n_part * self.K if (transcription == "multiple" and maps.has_chief_part) else 0
+        if self.n_chief_imp and chief_imp_sym is None:
+            chief_imp_sym = ca.MX.sym("chief_imp", maps.n_part, self.K)
+        self.chief_imp_sym = chief_imp_sym if self.n_chief_imp else None
         self.flow = Flow(maps)
         self.sep_spo = int(separation_samples_per_orbit)
         self._build()
+        self.bind(maps, self.L)
 
     # ---------------------------------------------------------------- helpers
     def _n_steps(self, length_orbits: float) -> int:
         return max(2, int(math.ceil(self.spo * length_orbits - 1e-9)))
 
-    def _segment(self, X, s_a, S, n):
-        """(end state, LVLH nodes, node s values) of an n-step segment of length S from s_a."""
-        Xn = rk4_chain(self.maps.model, n)(X, ca.DM.zeros(3), self.maps.p, s_a, S)
+    def _segment(self, X, s_a, S, n, p=None):
+        """(end state, LVLH nodes, node s values) of an n-step segment of length S from s_a
+        (p: model parameters, default the bound chief's)."""
+        Xn = rk4_chain(self.maps.model, n)(X, ca.DM.zeros(3), self.maps.p if p is None else p, s_a, S)
         s_nodes = s_a + S * ca.DM(np.arange(n + 1) / n)
         return Xn[:, -1], Xn, s_nodes
 
-    def _lvlh(self, X, s):
-        return self.flow.lvlh_fn()(X, s)
+    def _lvlh(self, X, s, par=None):
+        """Deputy LVLH state of model state X at s (par: chief parameters, default the bound chief)."""
+        return self.flow.lvlh(X, s, self._cp_dm if par is None else par)
 
     # ---------------------------------------------------------------- build
     def _build(self) -> None:
         maps, K, plan, req = self.maps, self.K, self.plan, self.req
+        cp, Lsym = self.cp_sym, self.L_sym
+        c = maps.chief_values(cp)
+        sc = scales(maps, Lsym, cp)
+        vs = Lsym * c.n
+        Ts, s0 = c.Ts, c.s0
+        s_end = s0 + self.H * Ts
         xg = ca.MX.sym(f"xg_{self.tag}", 6)
         w_dv = ca.MX.sym(f"dv_{self.tag}", 3 * K)
         w_sig = ca.MX.sym(f"sig_{self.tag}", K)
         pars = [xg]
         variables = [w_dv, w_sig]
         lbx = [-np.inf] * (3 * K) + [0.0] * K
-        ubx = [np.inf] * (3 * K) + [(self.max_dv / self.vs) if self.max_dv else np.inf] * K
+        ubx = [np.inf] * (3 * K) + [np.inf] * K  # sigma <= max_dv / (n L): set by bind()
+        self._sig_slice = slice(3 * K, 4 * K)
         g, lbg, ubg = [], [], []
+        self._box_rows = []
         tau = None
         if plan.free_times:
             tau = ca.MX.sym(f"tau_{self.tag}", K)
@@ -170,12 +197,12 @@ class DeputyTranscription:
                 g.append(tau[k + 1] - tau[k])
                 lbg.append(plan.min_gap_orbits)
                 ubg.append(np.inf)
-            s_imp = [self.s0 + self.Ts * tau[k] for k in range(K)]
+            s_imp = [s0 + Ts * tau[k] for k in range(K)]
             self.window = (t_min, t_max)
         else:
             times = list(plan.times_orbits)
-            s_imp = [self.s0 + self.Ts * t for t in times]
-        dvs = [v * self.vs for v in _vecs(w_dv, K)]
+            s_imp = [s0 + Ts * t for t in times]
+        dvs = [v * vs for v in _vecs(w_dv, K)]
         # epigraph of |dv_k| (scaled units)
         eps = self.eps_sym if self.eps_sym is not None else EPIGRAPH_EPS
         for k in range(K):
@@ -188,23 +215,23 @@ class DeputyTranscription:
             ubg.append(np.inf)
         f = ca.sum1(w_sig)
         # trajectory
-        X = maps.to_model(xg, self.s0)
-        s_prev = self.s0
-        self.sep_nodes = []  # (s value, position expr) for joint separation constraints
+        X = maps.to_model(xg, s0, par=cp)
+        s_prev = s0
+        t_prev = 0.0  # orbits (structural)
+        self.sep_nodes = []  # (time in orbits, position expr) for joint separation constraints
         node_vars = []
-        cps = self._chief_at_impulses() if self.transcription == "multiple" else None
         for k in range(K):
             if plan.free_times:
                 n = self._n_steps(self.window[1] if k == 0 else self.window[1] - self.window[0])
                 S = s_imp[k] - s_prev
-                Xe, Xn, sn = self._segment(X, s_prev, S, n)
+                Xe, Xn, sn = self._segment(X, s_prev, S, n, c.p)
                 X = Xe
             else:
-                length = (s_imp[k] - s_prev) / self.Ts
+                length = plan.times_orbits[k] - t_prev
                 if length > 1e-12:
                     n = self._n_steps(length)
-                    Xe, Xn, sn = self._segment(X, s_prev, s_imp[k] - s_prev, n)
-                    self._collect_sep(Xn, sn, n, length)
+                    Xe, Xn, sn = self._segment(X, s_prev, s_imp[k] - s_prev, n, c.p)
+                    self._collect_sep(Xn, sn, n, length, t_prev, cp)
                     X = Xe
             if self.transcription == "multiple" and (k > 0 or plan.times_orbits[0] > 0):
                 # node: the LVLH state before impulse k as an unknown + continuity
@@ -213,13 +240,16 @@ class DeputyTranscription:
                 variables.append(xi)
                 lbx += [-np.inf] * 6
                 ubx += [np.inf] * 6
-                Lend = self._lvlh(X, s_imp[k])
-                g.append(Lend / ca.DM(self.sc) - xi)
+                Lend = self._lvlh(X, s_imp[k], cp)
+                g.append(Lend / sc - xi)
                 lbg += [0.0] * 6
                 ubg += [0.0] * 6
-                X = maps.to_model(xi * ca.DM(self.sc), s_imp[k], None if cps is None else ca.DM(cps[k]))
-            X = maps.apply_dv(X, dvs[k], s_imp[k])
+                cpk = self.chief_imp_sym[:, k] if self.n_chief_imp else None
+                X = maps.to_model(xi * sc, s_imp[k], cpk, par=cp)
+            X = maps.apply_dv(X, dvs[k], s_imp[k], par=cp)
             s_prev = s_imp[k]
+            if not plan.free_times:
+                t_prev = plan.times_orbits[k]
         self.node_vars = node_vars
         X_last, s_last = X, s_prev
         self.X_last_expr = X_last
@@ -228,27 +258,27 @@ class DeputyTranscription:
         if self.kind == "reconfiguration":
             xT = ca.MX.sym(f"xT_{self.tag}", 6)  # target LVLH state at the end of the horizon
             params_extra.append(xT)
-            Xend = self._propagate_to_end(X_last, s_last)
-            g.append((self._lvlh(Xend, self.s_end) - xT) / ca.DM(self.sc))
+            Xend = self._propagate_to_end(X_last, s_last, t_prev, s_end, c.p, cp)
+            g.append((self._lvlh(Xend, s_end, cp) - xT) / sc)
             lbg += [0.0] * 6
             ubg += [0.0] * 6
             self.formulation = "end state = target relative orbit propagated in the model (6 equations)"
         elif req.type == "energy_match":
-            dE = maps.energy_difference(X_last, s_last)
+            dE = maps.energy_difference(X_last, s_last, par=cp)
             if dE is None:
                 raise ValueError(f"energy_match needs a Keplerian model, got {maps.name}")
-            Escale = maps.n**2 * maps.chief.a * self.L
+            Escale = c.n**2 * c.a * Lsym
             g.append(dE / Escale)
             lbg.append(0.0)
             ubg.append(0.0)
             self.formulation = "deputy Keplerian energy = chief's after the last impulse (book Eq. 4.37)"
         elif req.type == "no_drift":
             M = self.drift_orbits()
-            Xn = rk4_chain(maps.model, M * self.spo)(X_last, ca.DM.zeros(3), maps.p, s_last, M * self.Ts)
-            sn = s_last + self.Ts * ca.DM(np.arange(M * self.spo + 1) / self.spo)
-            Ln = self.flow.lvlh_fn().map(M * self.spo + 1)(Xn, sn.T)
-            means = orbit_means(Ln, sn, maps, self.spo, M, rows=(1,))[1]
-            g.append(lsq_slope(means) / self.L)
+            Xn = rk4_chain(maps.model, M * self.spo)(X_last, ca.DM.zeros(3), c.p, s_last, M * Ts)
+            sn = s_last + Ts * ca.DM(np.arange(M * self.spo + 1) / self.spo)
+            Ln = self.flow.lvlh_fn().map(M * self.spo + 1)(Xn, sn.T, cp)
+            means = orbit_means(Ln, sn, maps, self.spo, M, rows=(1,), par=cp)[1]
+            g.append(lsq_slope(means) / Lsym)
             lbg.append(0.0)
             ubg.append(0.0)
             self.formulation = f"zero slope of the per-orbit mean of y over {M} orbits after the last impulse"
@@ -256,26 +286,27 @@ class DeputyTranscription:
             t_keep = self.keep_from()
             if plan.free_times:
                 n = self._n_steps(max(t_keep - self.window[0], 1e-3))
-                Xk, _, _ = self._segment(X_last, s_last, self.s0 + t_keep * self.Ts - s_last, n)
+                Xk, _, _ = self._segment(X_last, s_last, s0 + t_keep * Ts - s_last, n, c.p)
             else:
                 Xk = X_last
             span = self.H - t_keep
             nsamp = max(1, int(math.ceil(req.samples_per_orbit * span - 1e-9)))
             q = max(1, int(math.ceil(self.spo * span / nsamp - 1e-9)))
             n = nsamp * q
-            s_keep = self.s0 + t_keep * self.Ts
-            Xn = rk4_chain(maps.model, n)(Xk, ca.DM.zeros(3), maps.p, s_keep, span * self.Ts)
-            sn = s_keep + span * self.Ts * ca.DM(np.arange(n + 1) / n)
+            s_keep = s0 + t_keep * Ts
+            Xn = rk4_chain(maps.model, n)(Xk, ca.DM.zeros(3), c.p, s_keep, span * Ts)
+            sn = s_keep + span * Ts * ca.DM(np.arange(n + 1) / n)
             idx = list(range(0, n + 1, q))
-            Ls = self.flow.lvlh_fn().map(len(idx))(Xn[:, idx], sn[idx].T)
+            Ls = self.flow.lvlh_fn().map(len(idx))(Xn[:, idx], sn[idx].T, cp)
             rref = ca.MX.sym(f"rref_{self.tag}", 3, len(idx))
             params_extra.append(ca.vec(rref))
-            self.box_s = np.array(sn[idx]).ravel()
+            self._box_grid = (t_keep, span, n, idx)
             d = Ls[0:3, :] - rref
             for j in range(len(idx)):
-                g.append(ca.sumsqr(d[:, j]) / self.L**2)
+                self._box_rows.append(len(lbg))
+                g.append(ca.sumsqr(d[:, j]) / Lsym**2)
                 lbg.append(-np.inf)
-                ubg.append((req.tolerance_km / self.L) ** 2)
+                ubg.append(np.nan)  # (tolerance / L)^2, set by bind()
             self.formulation = (f"|r - r_ref| <= {req.tolerance_km:g} km at {len(idx)} samples of "
                                 f"[{t_keep:g}, {self.H:g}] orbits")
         else:
@@ -284,11 +315,47 @@ class DeputyTranscription:
         self.p_vars = ca.vertcat(*pars, *params_extra)
         self.f = f
         self.g = ca.vertcat(*g) if g else ca.MX(0, 1)
-        self.lbx, self.ubx = np.array(lbx, float), np.array(ubx, float)
-        self.lbg, self.ubg = np.array(lbg, float), np.array(ubg, float)
+        self._lbx0, self._ubx0 = np.array(lbx, float), np.array(ubx, float)
+        self._lbg0, self._ubg0 = np.array(lbg, float), np.array(ubg, float)
         self.tau = tau
         self.s_imp_expr = ca.vertcat(*[ca.MX(s) if not isinstance(s, ca.MX) else s for s in s_imp])
         self.dv_expr = ca.horzcat(*dvs).T
+
+    # ---------------------------------------------------------------- chief binding
+    def bind(self, maps: ModelMaps, length_km: Optional[float] = None) -> "DeputyTranscription":
+        """Use these symbolic pieces for ``maps``' chief (same model structure) and scale
+        ``length_km`` (default: keep L): numeric scales, grids and bounds. Returns self."""
+        if not maps.compatible(self.build_maps):
+            raise ValueError(f"impulsive NLP built for {self.build_maps.structure_key()} cannot serve "
+                             f"{maps.structure_key()} (model, frame rate or J2 = 0 differ)")
+        self.maps = maps
+        self.flow.maps = maps
+        if length_km is not None:
+            self.L = float(length_km)
+        self.sc = scales(maps, self.L)
+        self.vs = self.L * maps.n
+        self.Ts = maps.s_per_orbit()
+        self.s0 = maps.s0
+        self.s_end = self.s0 + self.H * self.Ts
+        self._cp_dm = ca.DM(maps.cp_values())
+        self.lbx, self.ubx = self._lbx0.copy(), self._ubx0.copy()
+        self.ubx[self._sig_slice] = (self.max_dv / self.vs) if self.max_dv else np.inf
+        self.lbg, self.ubg = self._lbg0.copy(), self._ubg0.copy()
+        if self._box_rows:
+            self.ubg[self._box_rows] = (self.req.tolerance_km / self.L) ** 2
+            t_keep, span, n, idx = self._box_grid
+            s_keep = self.s0 + t_keep * self.Ts
+            self.box_s = (s_keep + span * self.Ts * (np.arange(n + 1) / n))[idx]
+        self._chief_imp = np.concatenate(self._chief_at_impulses()) if self.n_chief_imp else np.zeros(0)
+        return self
+
+    def chief_parameters(self) -> np.ndarray:
+        """Numbers of the shared parameter block [cp_sym | L_sym | chief_imp_sym] for the bound chief."""
+        return np.concatenate([self.maps.cp_values(), [self.L], self._chief_imp])
+
+    def chief_parameter_symbols(self) -> ca.MX:
+        """The shared parameter block [cp_sym | L_sym | vec(chief_imp_sym)] (symbols)."""
+        return ca.vertcat(self.cp_sym, self.L_sym, *([ca.vec(self.chief_imp_sym)] if self.n_chief_imp else []))
 
     def drift_orbits(self) -> int:
         if self.req.drift_orbits:
@@ -305,38 +372,39 @@ class DeputyTranscription:
             raise ValueError("box with free_times needs requirement.from_orbits")
         return float(max(self.plan.times_orbits))
 
-    def _propagate_to_end(self, X, s_last):
+    def _propagate_to_end(self, X, s_last, t_last_orbits, s_end, p, cp):
         if self.plan.free_times:
             n = self._n_steps(self.H - self.window[0])
-            Xe, _, _ = self._segment(X, s_last, self.s_end - s_last, n)
+            Xe, _, _ = self._segment(X, s_last, s_end - s_last, n, p)
             return Xe
-        length = (self.s_end - s_last) / self.Ts
+        length = self.H - t_last_orbits
         if length <= 1e-12:
             return X
         n = self._n_steps(length)
-        Xe, Xn, sn = self._segment(X, s_last, self.s_end - s_last, n)
-        self._collect_sep(Xn, sn, n, length)
+        Xe, Xn, sn = self._segment(X, s_last, s_end - s_last, n, p)
+        self._collect_sep(Xn, sn, n, length, t_last_orbits, cp)
         return Xe
 
-    def _collect_sep(self, Xn, sn, n, length):
+    def _collect_sep(self, Xn, sn, n, length, t_a_orbits, cp):
         if not self.sep_spo:
             return
         q = max(1, int(round(n / max(1, self.sep_spo * length))))
         for j in range(0, n + 1, q):
-            self.sep_nodes.append((float(sn[j]), self._lvlh(Xn[:, j], sn[j])[0:3]))
+            self.sep_nodes.append((t_a_orbits + length * j / n, self._lvlh(Xn[:, j], sn[j], cp)[0:3]))
 
     def _chief_at_impulses(self):
-        """Numeric chief part at each fixed impulse time (truth, nonlinear), from the same RK4
-        segments as the NLP, so that LVLH nodes are consistent."""
+        """Numeric chief part at each fixed impulse time (truth, nonlinear) of the bound chief,
+        from the same RK4 segments as the NLP, so that LVLH nodes are consistent."""
         maps = self.maps
         if not maps.has_chief_part:
             return None
         X = numeric(maps.to_model(ca.DM.zeros(6), self.s0))
         out = []
-        s_prev = self.s0
+        s_prev, t_prev = self.s0, 0.0
         for t in self.plan.times_orbits:
             s = self.s0 + t * self.Ts
-            length = (s - s_prev) / self.Ts
+            length = t - t_prev  # orbits, as in the NLP's segments
+            t_prev = t
             if length > 1e-12:
                 X = np.array(rk4_chain(maps.model, self._n_steps(length))(X, ca.DM.zeros(3), maps.p, s_prev, s - s_prev)[:, -1]).ravel()
             out.append(np.array(maps.chief_split(ca.DM(X))).ravel())
@@ -399,11 +467,12 @@ class DeputyTranscription:
     def _forward_nodes(self, x_given, dv) -> np.ndarray:
         maps = self.maps
         X = numeric(maps.to_model(ca.DM(np.asarray(x_given, float)), self.s0))
-        s_prev = self.s0
+        s_prev, t_prev = self.s0, 0.0
         nodes = []
         for k, t in enumerate(self.plan.times_orbits):
             s = self.s0 + t * self.Ts
-            length = (s - s_prev) / self.Ts
+            length = t - t_prev  # orbits, as in the NLP's segments
+            t_prev = t
             if length > 1e-12:
                 X = np.array(rk4_chain(maps.model, self._n_steps(length))(X, ca.DM.zeros(3), maps.p, s_prev, s - s_prev)[:, -1]).ravel()
             if k > 0 or self.plan.times_orbits[0] > 0:
@@ -429,7 +498,11 @@ class DeputyTranscription:
 class ImpulsiveNLP:
     """The impulsive NLP for one or several deputies (joint: common separation constraints).
 
-    Built once; :meth:`solve` takes the deputies' given states (and targets / references)."""
+    Built once per structure; :meth:`solve` takes the deputies' given states (and targets /
+    references). The chief and the scale L are parameters: parameter vector
+    [deputy blocks | eps | chief parameters (ModelMaps.cp_sym) | L | chief part at the impulses
+    (truth / nonlinear multiple shooting)]; :meth:`bind` (or ``maps=`` / ``length_km=`` of
+    :meth:`solve`) switches to another chief of the same structure without a rebuild."""
 
     def __init__(self, maps: ModelMaps, kind: str, horizon_orbits: float, plan: ImpulsePlan, requirement: Requirement,
                  steps_per_orbit: Optional[int] = None, length_km: float = 1.0, transcription: str = "single",
@@ -440,34 +513,32 @@ class ImpulsiveNLP:
         if sep and plan.free_times:
             raise ValueError("joint separation constraints need fixed impulse times")
         self.eps = ca.MX.sym("eps")
-        self.parts = [DeputyTranscription(maps, kind, horizon_orbits, plan, requirement, spo, length_km, transcription,
-                                          max_dv_kms, sep, tag=f"d{i}", epigraph=epigraph, eps_sym=self.eps)
-                      for i in range(n_deputies)]
+        L_sym = ca.MX.sym("L")
+        first = DeputyTranscription(maps, kind, horizon_orbits, plan, requirement, spo, length_km, transcription,
+                                    max_dv_kms, sep, tag="d0", epigraph=epigraph, eps_sym=self.eps, L_sym=L_sym)
+        self.parts = [first] + [DeputyTranscription(maps, kind, horizon_orbits, plan, requirement, spo, length_km,
+                                                    transcription, max_dv_kms, sep, tag=f"d{i}", epigraph=epigraph,
+                                                    eps_sym=self.eps, cp_sym=first.cp_sym, L_sym=L_sym,
+                                                    chief_imp_sym=first.chief_imp_sym)
+                                for i in range(1, n_deputies)]
         self.maps = maps
+        self.build_maps = maps
+        self.L = float(length_km)
         self.min_sep = min_separation_km
         x = ca.vertcat(*[p.x_vars for p in self.parts])
-        pp = ca.vertcat(*[p.p_vars for p in self.parts], self.eps)
+        pp = ca.vertcat(*[p.p_vars for p in self.parts], self.eps, first.chief_parameter_symbols())
         f = sum(p.f for p in self.parts)
         g = [p.g for p in self.parts]
-        lbg = [p.lbg for p in self.parts]
-        ubg = [p.ubg for p in self.parts]
         self.n_sep = 0
         if sep:
-            L = length_km
             for i in range(n_deputies):
                 for j in range(i + 1, n_deputies):
                     A, B = self.parts[i].sep_nodes, self.parts[j].sep_nodes
                     for (sa, ra), (sb, rb) in zip(A, B):
                         assert abs(sa - sb) < 1e-9
-                        g.append(ca.sumsqr(ra - rb) / L**2)
-                        lbg.append(np.array([(min_separation_km / L) ** 2]))
-                        ubg.append(np.array([np.inf]))
+                        g.append(ca.sumsqr(ra - rb) / L_sym**2)
                         self.n_sep += 1
         self.g = ca.vertcat(*g)
-        self.lbg = np.concatenate(lbg)
-        self.ubg = np.concatenate(ubg)
-        self.lbx = np.concatenate([p.lbx for p in self.parts])
-        self.ubx = np.concatenate([p.ubx for p in self.parts])
         self.sizes = [int(p.x_vars.numel()) for p in self.parts]
         self.epigraph = epigraph
         self.formulation = self.parts[0].formulation
@@ -477,6 +548,26 @@ class ImpulsiveNLP:
         if self.n_sep:
             self._sep_fn = ca.Function("sep", [x, pp], [self.g[-self.n_sep:]])
         self._x, self._p = x, pp
+        self.bind(maps, self.L)
+
+    def bind(self, maps: ModelMaps, length_km: Optional[float] = None) -> "ImpulsiveNLP":
+        """Use this built NLP for ``maps``' chief (same model structure) and scale ``length_km``
+        (default: keep L): bounds, scales and the chief parameter block. Returns self."""
+        for p in self.parts:
+            p.bind(maps, length_km)
+        self.maps = maps
+        self.L = self.parts[0].L
+        sep_lo = [np.full(self.n_sep, (self.min_sep / self.L) ** 2)] if self.n_sep else []
+        self.lbg = np.concatenate([p.lbg for p in self.parts] + sep_lo)
+        self.ubg = np.concatenate([p.ubg for p in self.parts] + ([np.full(self.n_sep, np.inf)] if self.n_sep else []))
+        self.lbx = np.concatenate([p.lbx for p in self.parts])
+        self.ubx = np.concatenate([p.ubx for p in self.parts])
+        self._p_chief = self.parts[0].chief_parameters()
+        return self
+
+    def _pv(self, pv0, eps: float) -> np.ndarray:
+        """Full parameter vector: deputy blocks, eps, chief block of the bound chief."""
+        return np.concatenate([pv0, [eps], self._p_chief])
 
     def _dv_index(self):
         """[(part, impulse k, indices of dv_k (3) and sigma_k in the stacked decision vector)]."""
@@ -498,8 +589,8 @@ class ImpulsiveNLP:
         ref = ref if ref > 1e-9 else 1e-2
         stages = []
         if self.epigraph == "square":
-            return self.solver.solve(w0, p=np.concatenate([pv0, [0.0]]), lbx=self.lbx, ubx=self.ubx, lbg=self.lbg, ubg=self.ubg)
-        res = self.solver.solve(w0, p=np.concatenate([pv0, [1e-3 * ref]]), lbx=self.lbx, ubx=self.ubx, lbg=self.lbg, ubg=self.ubg)
+            return self.solver.solve(w0, p=self._pv(pv0, 0.0), lbx=self.lbx, ubx=self.ubx, lbg=self.lbg, ubg=self.ubg)
+        res = self.solver.solve(w0, p=self._pv(pv0, 1e-3 * ref), lbx=self.lbx, ubx=self.ubx, lbg=self.lbg, ubg=self.ubg)
         stages.append({"eps": 1e-3 * ref, "status": res.status, "iterations": res.iterations})
         iters, t_wall = res.iterations, res.wall_s
         if not res.success:
@@ -516,7 +607,7 @@ class ImpulsiveNLP:
                 lbx[d] = ubx[d] = 0.0
                 w[d] = 0.0
                 lbx[s] = ubx[s] = w[s] = 0.0
-            r2 = self.solver.solve(w, p=np.concatenate([pv0, [1e-7 * ref]]), lbx=lbx, ubx=ubx, lbg=self.lbg, ubg=self.ubg)
+            r2 = self.solver.solve(w, p=self._pv(pv0, 1e-7 * ref), lbx=lbx, ubx=ubx, lbg=self.lbg, ubg=self.ubg)
             iters += r2.iterations
             t_wall += r2.wall_s
             stages.append({"eps": 1e-7 * ref, "fixed_zero_impulses": len(fixed), "status": r2.status, "iterations": r2.iterations})
@@ -545,7 +636,13 @@ class ImpulsiveNLP:
         res.stages = stages
         return res
 
-    def solve(self, x_given: Sequence, dv_guess: Sequence, targets=None, references=None, times_guess=None):
+    def solve(self, x_given: Sequence, dv_guess: Sequence, targets=None, references=None, times_guess=None,
+              maps: Optional[ModelMaps] = None, length_km: Optional[float] = None):
+        """Solve for the deputies' given states (one per part). ``maps`` / ``length_km``: bind to
+        that chief / scale first (default: the bound ones). Returns (outcomes, result, min
+        separation km or None)."""
+        if maps is not None or length_km is not None:
+            self.bind(maps or self.maps, length_km)
         n = len(self.parts)
         targets = targets or [None] * n
         references = references or [None] * n
@@ -563,21 +660,16 @@ class ImpulsiveNLP:
                                          solve=res, formulation=p.formulation))
         sep = None
         if self._sep_fn is not None:
-            sep = float(np.sqrt(np.min(np.array(self._sep_fn(res.x, np.concatenate([pv0, [0.0]]))).ravel())) * self.parts[0].L)
+            sep = float(np.sqrt(np.min(np.array(self._sep_fn(res.x, self._pv(pv0, 0.0))).ravel())) * self.parts[0].L)
         return outs, res, sep
 
 
 def impulsive_solver(maps: ModelMaps, **kw) -> ImpulsiveNLP:
-    """A cached :class:`ImpulsiveNLP` (one build per model, chief and structure)."""
-    def norm(v):
-        if isinstance(v, (list, tuple, np.ndarray)):
-            return tuple(norm(a) for a in v)
-        if hasattr(v, "__dataclass_fields__"):
-            return tuple((k, norm(getattr(v, k))) for k in v.__dataclass_fields__)
-        return v
-    key = ("impulsive", maps.name, id(maps.model), tuple(np.round(maps.chief.r, 9)), tuple(np.round(maps.chief.v, 12)),
-           maps.rate, tuple(sorted((k, norm(v)) for k, v in kw.items())))
-    return cached_solver(key, lambda: ImpulsiveNLP(maps, **kw))
+    """A cached :class:`ImpulsiveNLP`, bound to ``maps``' chief and ``length_km``: one build per
+    model structure and structural options (the chief and L are parameters)."""
+    L = kw.pop("length_km", 1.0)
+    nlp = cached_solver(structural_key("impulsive", maps, kw), lambda: ImpulsiveNLP(maps, length_km=L, **kw))
+    return nlp.bind(maps, L)
 
 
 # --------------------------------------------------------------------------- truth flight

@@ -16,6 +16,11 @@ model's own state layout: model state <-> deputy LVLH state, an impulsive LVLH v
 applied to a model state, the deputy-minus-chief Keplerian energy, dt/ds for models whose
 independent variable s is the chief's true anomaly, and the chief's part of the state (truth,
 nonlinear) at given nodes, so that multiple-shooting nodes can be written in LVLH.
+
+The chief enters every symbolic method through a chief-parameter vector (``par``; layout in
+:class:`ModelMaps`, symbol ``ModelMaps.cp_sym``, numbers ``ModelMaps.cp_values(chief)``), so an
+NLP built once serves any chief of the same model structure; with ``par`` omitted the methods
+use the numbers of the maps' own chief (numeric setup, :func:`formopt.nlp.keeping.fly`).
 """
 from __future__ import annotations
 
@@ -110,11 +115,58 @@ def energy_difference_sx(x, r0, r0dot, th0dot, mu):
 
 
 # --------------------------------------------------------------------------- adapter
+CP_TAIL = ("mu", "a", "e", "n", "period", "f0", "slr", "nbar")
+"""Chief scalars at the end of the chief-parameter vector (see :class:`ModelMaps`)."""
+
+CHIEF_PART_NAMES = {"truth": ("rc_x", "rc_y", "rc_z", "vc_x", "vc_y", "vc_z"),
+                    "nonlinear": ("r_c", "rdot_c", "theta_c", "thetadot_c")}
+
+
+class ChiefValues:
+    """The chief quantities an NLP needs, either numbers (one concrete chief) or slices of a
+    symbolic chief-parameter vector (see :meth:`ModelMaps.chief_values`).
+
+    ``p``: the model's parameter vector; ``part0``: the chief's part of the model state at the
+    epoch (None for models without one); ``mu, a, e, n, period, f0, slr, nbar``: the chief's
+    gravitational parameter, osculating semi-major axis, eccentricity, mean motion, period,
+    true anomaly at the epoch, semi-latus rectum a (1 - e^2) and n-bar = n / (1 - e^2)^1.5;
+    ``s0`` and ``Ts``: the independent variable at the epoch and over one chief orbit (time
+    models: 0 and the period; TH models: f0 and 2 pi, as numbers since they are structural).
+    """
+
+    __slots__ = ("p", "part0", "mu", "a", "e", "n", "period", "f0", "slr", "nbar", "s0", "Ts")
+
+    def __init__(self, p, part0, tail, independent: str):
+        self.p = p
+        self.part0 = part0
+        for name, v in zip(CP_TAIL, tail):
+            setattr(self, name, v)
+        if independent == "t":
+            self.s0, self.Ts = 0.0, self.period
+        else:
+            self.s0, self.Ts = self.f0, 2.0 * np.pi
+
+
 class ModelMaps:
     """What an NLP needs from a model, whatever its state layout (see module docstring).
 
     All symbolic methods accept SX or MX arguments. ``s`` is the model's independent variable
     (time in s from the epoch, or the chief's true anomaly in rad for th/th2).
+
+    The chief enters the symbolic methods only through the chief-parameter vector ``par``
+    (keyword of every symbolic method): ``None`` (the default) means the numbers of this
+    maps' own chief, so the methods can be evaluated numerically for setup; an NLP passes
+    :attr:`cp_sym` (or any SX/MX vector of the same layout) so that one built NLP serves every
+    chief, with :meth:`cp_values` (chief) as the numeric value at solve time. Layout
+    (:attr:`cp_names`, length :attr:`ncp`)::
+
+        [ model params (model.param_names, model.np)
+        | chief part of the state at the epoch (truth: r_c, v_c ECI (6); nonlinear:
+          r_c, rdot_c, theta_c, thetadot_c (4); other models: none)
+        | mu, a, e, n, period, f0, slr, nbar ]            (CP_TAIL, 8)
+
+    Structural data (the model, its state layout, the frame rate, whether the problem is
+    Keplerian: J2 = 0 for truth) is fixed per ModelMaps and must be part of an NLP cache key.
     """
 
     def __init__(self, model: Model, chief: Chief, rate: Optional[str] = None):
@@ -132,6 +184,61 @@ class ModelMaps:
         if model.independent == "f":
             self.rho0 = float(model.extra["rho0"])
             self.nbar = th_nbar(self.n, self.e)
+        # chief-parameter vector: layout, symbol, numbers of this chief
+        self.n_part = len(CHIEF_PART_NAMES.get(self.name, ()))
+        self.cp_names = (tuple(f"p_{k}" for k in model.param_names) + CHIEF_PART_NAMES.get(self.name, ()) + CP_TAIL)
+        self.ncp = len(self.cp_names)
+        self.cp_sym = ca.MX.sym(f"cp_{self.name}", self.ncp)
+        self._cp = self.cp_values(chief)
+        self._num = self._numeric_values()
+        # structural: J2 = 0 in truth changes the constraint set (closure vs secular terms)
+        if self.name == "truth":
+            self._keplerian = float(self.p[2]) == 0.0
+        else:
+            self._keplerian = self.name in ("nonlinear", "hcw", "hcw2", "th", "th2")
+
+    # ---------------------------------------------------------------- chief parameters
+    def cp_values(self, chief: Optional[Chief] = None) -> np.ndarray:
+        """Numeric chief-parameter vector (layout :attr:`cp_names`) of ``chief`` (default: this
+        maps' chief). The chief must use the same body model structure (truth: J2 = 0 or not)."""
+        if chief is None and getattr(self, "_cp", None) is not None:
+            return self._cp.copy()
+        chief = self.chief if chief is None else chief
+        p = np.asarray(self.model.params(chief), float)
+        part = np.zeros(0)
+        if self.has_chief_part:
+            X0 = self.model.initial_state(chief, np.zeros(6))
+            part = np.asarray(X0[:6] if self.name == "truth" else X0[6:], float)
+        el = chief.elements
+        n = chief.n
+        tail = [chief.body.mu, el.a, el.e, n, chief.period, el.f, el.p, th_nbar(n, el.e)]
+        return np.concatenate([p, part, np.asarray(tail, float)])
+
+    def _numeric_values(self) -> ChiefValues:
+        el = self.chief.elements
+        tail = [float(self.mu), float(el.a), float(el.e), float(self.n), float(self.chief.period), float(el.f),
+                float(el.p), float(th_nbar(self.n, el.e))]
+        return ChiefValues(self.p, self.chief_part0(), tail, self.model.independent)
+
+    def chief_values(self, par=None) -> ChiefValues:
+        """The chief quantities as numbers of this chief (``par`` None) or as slices of the
+        chief-parameter vector ``par`` (SX/MX, layout :attr:`cp_names`)."""
+        if par is None:
+            return self._num
+        if par.numel() != self.ncp:
+            raise ValueError(f"chief-parameter vector of {self.name}: expected {self.ncp} entries, got {par.numel()}")
+        npm, nc = self.model.np, self.n_part
+        part0 = par[npm : npm + nc] if nc else None
+        tail = [par[npm + nc + k] for k in range(len(CP_TAIL))]
+        return ChiefValues(par[0:npm], part0, tail, self.model.independent)
+
+    def structure_key(self) -> tuple:
+        """What an NLP built from these maps depends on structurally (for cache keys)."""
+        return (self.name, id(self.model), self.rate, self.keplerian)
+
+    def compatible(self, other: "ModelMaps") -> bool:
+        """True if an NLP built from ``other`` serves this maps' chief (same structure)."""
+        return self.structure_key() == other.structure_key()
 
     # ---------------------------------------------------------------- independent variable
     @property
@@ -155,11 +262,12 @@ class ModelMaps:
         f0 = self.chief.elements.f
         return float((M_from_f(s, self.e) - M_from_f(f0, self.e)) / self.n)
 
-    def dt_ds(self, s):
+    def dt_ds(self, s, par=None):
         """dt/ds: 1 for time models, 1 / (n-bar (1 + e cos f)^2) for the TH models."""
         if self.model.independent == "t":
             return 1.0 + 0 * s
-        return 1.0 / (self.nbar * (1 + self.e * ca.cos(s)) ** 2)
+        c = self.chief_values(par)
+        return 1.0 / (c.nbar * (1 + c.e * ca.cos(s)) ** 2)
 
     # ---------------------------------------------------------------- states
     def chief_part0(self) -> Optional[np.ndarray]:
@@ -176,82 +284,83 @@ class ModelMaps:
             return X[6:10]
         return None
 
-    def to_model(self, xl, s, cp=None):
+    def to_model(self, xl, s, cp=None, par=None):
         """Model state from the deputy's LVLH state xl at s (cp: the chief part, numeric or
-        symbolic; defaults to the epoch value)."""
+        symbolic; defaults to the epoch value of the chief-parameter vector ``par``)."""
+        c = self.chief_values(par)
         if cp is None and self.has_chief_part:
-            cp = self.chief_part0()
+            cp = c.part0
         if self.name == "truth":
-            mu, re, j2 = self.p
+            mu, re, j2 = c.p[0], c.p[1], c.p[2]
             rd, vd = lvlh_to_eci_sx(cp[0:3], cp[3:6], xl, mu, re, j2, self.rate)
             return ca.vertcat(cp, rd, vd)
         if self.name == "nonlinear":
             return ca.vertcat(xl, cp)
         if self.model.independent == "f":
-            return lvlh_to_th_sx(xl, s, self.e, self.n, self.rho0)
+            return lvlh_to_th_sx(xl, s, c.e, c.n, self.rho0)
         return xl
 
-    def to_lvlh(self, X, s):
+    def to_lvlh(self, X, s, par=None):
         """Deputy LVLH state (km, km/s) from a model state at s."""
+        c = self.chief_values(par)
         if self.name == "truth":
-            mu, re, j2 = self.p
+            mu, re, j2 = c.p[0], c.p[1], c.p[2]
             return eci_to_lvlh_sx(X[0:3], X[3:6], X[6:9], X[9:12], mu, re, j2, self.rate)
         if self.name == "nonlinear":
             return X[0:6]
         if self.model.independent == "f":
-            return th_to_lvlh_sx(X, s, self.e, self.n, self.rho0)
+            return th_to_lvlh_sx(X, s, c.e, c.n, self.rho0)
         return X
 
-    def apply_dv(self, X, dv, s):
+    def apply_dv(self, X, dv, s, par=None):
         """Model state right after an impulsive velocity change dv (km/s, components along the
         chief's LVLH axes at s; the position is unchanged, so the rotating-frame relative
         velocity changes by the same dv)."""
+        c = self.chief_values(par)
         if self.name == "truth":
-            mu, re, j2 = self.p
+            mu, re, j2 = c.p[0], c.p[1], c.p[2]
             C, _ = lvlh_frame_sx(X[0:3], X[3:6], mu, re, j2, self.rate)
             return ca.vertcat(X[0:9], X[9:12] + C.T @ dv)
         if self.model.independent == "f":
-            k = 1 + self.e * ca.cos(s)
-            return ca.vertcat(X[0:3], X[3:6] + dv / (self.rho0 * self.nbar * k))
+            k = 1 + c.e * ca.cos(s)
+            return ca.vertcat(X[0:3], X[3:6] + dv / (self.rho0 * c.nbar * k))
         if self.name == "nonlinear":
             return ca.vertcat(X[0:3], X[3:6] + dv, X[6:10])
         return ca.vertcat(X[0:3], X[3:6] + dv)
 
-    def chief_polar(self, X, s):
+    def chief_polar(self, X, s, par=None):
         """(r0, r0dot, th0dot) of the Keplerian chief at s, or None for J2 models."""
         if self.name == "nonlinear":
             return X[6], X[7], X[9]
+        c = self.chief_values(par)
         if self.name in ("hcw", "hcw2"):
-            a = self.chief.a
-            return a + 0 * s, 0 * s, self.n + 0 * s
+            return c.a + 0 * s, 0 * s, c.n + 0 * s
         if self.model.independent == "f":
-            el = self.chief.elements
-            p = el.p
-            r = p / (1 + self.e * ca.cos(s))
-            return r, ca.sqrt(self.mu / p) * self.e * ca.sin(s), ca.sqrt(self.mu * p) / r**2
+            p = c.slr
+            r = p / (1 + c.e * ca.cos(s))
+            return r, ca.sqrt(c.mu / p) * c.e * ca.sin(s), ca.sqrt(c.mu * p) / r**2
         return None
 
-    def energy_difference(self, X, s):
+    def energy_difference(self, X, s, par=None):
         """Deputy minus chief Keplerian energy (km^2/s^2; book Eq. 4.37 residual), or None
         where the model is not Keplerian (ss, ss2, truth with J2 != 0)."""
+        c = self.chief_values(par)
         if self.name == "truth":
-            mu, _, j2 = self.p
-            if j2 != 0.0:
+            if not self.keplerian:
                 return None
+            mu = c.p[0]
             rc, vc, rd, vd = X[0:3], X[3:6], X[6:9], X[9:12]
             return 0.5 * ca.dot(vd, vd) - mu / ca.norm_2(rd) - 0.5 * ca.dot(vc, vc) + mu / ca.norm_2(rc)
-        pol = self.chief_polar(X, s)
+        pol = self.chief_polar(X, s, par)
         if pol is None:
             return None
         r0, r0d, th0d = pol
-        return energy_difference_sx(self.to_lvlh(X, s), r0, r0d, th0d, self.mu)
+        return energy_difference_sx(self.to_lvlh(X, s, par), r0, r0d, th0d, c.mu)
 
     @property
     def keplerian(self) -> bool:
-        if self.name == "truth":
-            return float(self.p[2]) == 0.0
-        return self.name in ("nonlinear", "hcw", "hcw2", "th", "th2")
+        return self._keplerian
 
 
 __all__ = ["lvlh_frame_sx", "eci_to_lvlh_sx", "lvlh_to_eci_sx", "th_to_lvlh_sx", "lvlh_to_th_sx",
-           "energy_difference_sx", "ModelMaps"]
+           "energy_difference_sx", "ModelMaps", "ChiefValues", "CP_TAIL", "CHIEF_PART_NAMES"]

@@ -33,8 +33,20 @@ Formulation (and why):
 Transcriptions: ``single`` (one RK4 chain over the horizon, or ``integrator="cvodes"``: a cvodes
 integrator with forward/adjoint sensitivities; expand is then off) and ``multiple`` (LVLH node
 states every 1/``nodes_per_orbit`` orbit as extra unknowns, with continuity constraints; for the
-truth and nonlinear models the chief's part of each node is the numeric RK4 chief state there).
-Both give the same optimum (tests/test_nlp_shooting.py).
+truth and nonlinear models the chief's part of each node is the numeric RK4 chief state there,
+computed per chief and passed as a parameter). Both give the same optimum
+(tests/test_nlp_shooting.py).
+
+Build once, solve many: the NLP depends on the chief and on the scale L only through its
+parameter vector p = [given states (6 per deputy) | chief parameters (ModelMaps.cp_sym) | L |
+chief part at the multiple-shooting nodes (truth / nonlinear, multiple shooting only)], so
+one build serves every chief and formation size of the same structure (model, frame rate,
+Keplerian or not, horizon, steps, free components, objective, transcription, ...).
+:meth:`ShootingNLP.bind` points a built NLP at a chief (a ModelMaps) and L; the numeric
+helpers (scales, node values, warm-start passes, residuals) then use that chief.
+:func:`shooting_solver` caches on the structure only and binds the cached NLP to the caller's
+chief. The scaling (positions by L, velocities by n L) is written with the parametric n and L,
+so the scaled NLP Ipopt sees is exactly the one a build for that chief would give.
 """
 from __future__ import annotations
 
@@ -72,9 +84,11 @@ def lsq_slope(values: Sequence) -> ca.MX:
 class Flow:
     """Discrete flow maps of one model for NLPs: RK4 chains (default) or cvodes with sensitivities.
 
-    ``nodes(X0, s0, S, n)`` -> MX (nx, n+1): model states at n+1 uniform nodes of [s0, s0 + S]
-    (column 0 is X0). RK4 uses n steps (exact derivatives of the discrete map); cvodes returns
-    the n+1 samples of one adaptive integration (rtol = atol = ``tol``).
+    ``nodes(X0, s0, S, n, p=...)`` -> MX (nx, n+1): model states at n+1 uniform nodes of
+    [s0, s0 + S] (column 0 is X0), ``p`` the model parameters (default: the numbers of
+    ``maps``' chief). RK4 uses n steps (exact derivatives of the discrete map); cvodes returns
+    the n+1 samples of one adaptive integration (rtol = atol = ``tol``). ``maps`` may be
+    rebound to another chief of the same structure (the functions are chief-independent).
     """
 
     def __init__(self, maps: ModelMaps, method: str = "rk4", tol: float = 1e-10):
@@ -85,45 +99,63 @@ class Flow:
         self.tol = tol
         self._lvlh = None
 
-    def nodes(self, X0, s0, S, n: int, u=None):
+    def nodes(self, X0, s0, S, n: int, u=None, p=None):
         model = self.maps.model
         uu = ca.DM.zeros(3) if u is None else u
+        pp = self.maps.p if p is None else p
         if self.method == "rk4":
-            return rk4_chain(model, int(n))(X0, uu, self.maps.p, s0, S)
+            return rk4_chain(model, int(n))(X0, uu, pp, s0, S)
         I = cvodes_integrator(model, int(n) + 1, self.tol, self.tol)
-        xf = I(x0=X0, p=ca.vertcat(self.maps.p, uu, s0, S))["xf"]
+        xf = I(x0=X0, p=ca.vertcat(pp, uu, s0, S))["xf"]
         return ca.horzcat(X0, xf)
 
     def lvlh_fn(self) -> ca.Function:
-        """Function X (nx), s -> deputy LVLH (6), SX inside (mapped over node columns)."""
+        """Function (X (nx), s, cp) -> deputy LVLH (6), SX inside (mapped over node columns);
+        cp the chief-parameter vector (ModelMaps.cp_names)."""
         if self._lvlh is None:
             X = ca.SX.sym("X", self.maps.nx)
             s = ca.SX.sym("s")
-            self._lvlh = ca.Function("to_lvlh", [X, s], [self.maps.to_lvlh(X, s)])
+            cp = ca.SX.sym("cp", self.maps.ncp)
+            self._lvlh = ca.Function("to_lvlh", [X, s, cp], [self.maps.to_lvlh(X, s, par=cp)])
         return self._lvlh
 
-    def lvlh_nodes(self, Xn, s_nodes):
+    def _par(self, par):
+        return ca.DM(self.maps.cp_values()) if par is None else par
+
+    def lvlh(self, X, s, par=None):
+        """Deputy LVLH state of one model state X at s (par: chief parameters, default the
+        numbers of ``maps``' chief)."""
+        return self.lvlh_fn()(X, s, self._par(par))
+
+    def lvlh_nodes(self, Xn, s_nodes, par=None):
         """LVLH states (6, m) of model-state columns Xn at the node values s_nodes (m,)."""
         m = Xn.shape[1]
-        return self.lvlh_fn().map(m)(Xn, ca.DM(np.asarray(s_nodes, float)).T if not isinstance(s_nodes, (ca.MX, ca.SX)) else s_nodes)
+        sn = s_nodes if isinstance(s_nodes, (ca.MX, ca.SX)) else ca.DM(np.asarray(s_nodes, float)).T
+        if sn.shape[0] != 1:
+            sn = sn.T
+        return self.lvlh_fn().map(m)(Xn, sn, self._par(par))
 
 
-def orbit_means(L, s_nodes, maps: ModelMaps, n_per_orbit: int, n_orbits: int, rows=(1,), square=False):
+def orbit_means(L, s_nodes, maps: ModelMaps, n_per_orbit: int, n_orbits: int, rows=(1,), square=False, par=None):
     """Per-orbit time means of LVLH rows over consecutive orbits sampled with n_per_orbit steps.
 
     L: (6, n_orbits*n_per_orbit + 1) LVLH nodes; s_nodes: their independent-variable values
-    (numeric or symbolic row). Time weighting dt/ds makes the TH (true-anomaly) grids time means.
+    (numeric or symbolic row). Time weighting dt/ds makes the TH (true-anomaly) grids time means
+    (par: the chief parameters of dt/ds, default the numbers of ``maps``' chief).
     Returns {row: [mean_0, ..., mean_{n_orbits-1}]}.
     """
     w = trapezoid_weights(n_per_orbit)
     out = {r: [] for r in rows}
+    symbolic = isinstance(s_nodes, (ca.MX, ca.SX))
+    if symbolic and s_nodes.shape[0] == 1:
+        s_nodes = s_nodes.T
     for k in range(n_orbits):
         a, b = k * n_per_orbit, (k + 1) * n_per_orbit + 1
-        if isinstance(s_nodes, (ca.MX, ca.SX)):
-            sk = s_nodes[a:b]
+        if maps.model.independent == "t":
+            wk = ca.DM(w)  # dt/ds = 1
         else:
-            sk = ca.DM(np.asarray(s_nodes, float)[a:b])
-        wk = ca.DM(w) * maps.dt_ds(sk)
+            sk = s_nodes[a:b] if symbolic else ca.DM(np.asarray(s_nodes, float)[a:b])
+            wk = ca.DM(w) * maps.dt_ds(sk, par)
         denom = ca.sum1(wk)
         for r in rows:
             v = L[r, a:b].T
@@ -140,10 +172,30 @@ def numeric(expr) -> np.ndarray:
     return np.array(ca.DM(expr)).ravel()
 
 
-def scales(maps: ModelMaps, length_km: float) -> np.ndarray:
-    """Scale of each LVLH component: L for positions, n L for velocities."""
-    L = float(length_km)
-    return np.array([L, L, L, L * maps.n, L * maps.n, L * maps.n])
+def scales(maps: ModelMaps, length_km, par=None):
+    """Scale of each LVLH component: L for positions, n L for velocities.
+
+    Numbers (numpy (6,)) for ``maps``' chief; with ``par`` (the symbolic chief-parameter
+    vector) and/or a symbolic ``length_km``, the same as a CasADi column (6, 1)."""
+    if par is None and not isinstance(length_km, (ca.MX, ca.SX)):
+        L = float(length_km)
+        return np.array([L, L, L, L * maps.n, L * maps.n, L * maps.n])
+    n = maps.chief_values(par).n
+    L = length_km
+    return ca.vertcat(L, L, L, L * n, L * n, L * n)
+
+
+def chief_rk4_nodes(maps: ModelMaps, s_starts: Sequence[float], lengths: Sequence[float], steps: Sequence[int]) -> list:
+    """Numeric chief part of the model state (truth, nonlinear) at the end of consecutive RK4
+    segments [s_k, s_k + S_k] with n_k steps, starting from the chief at the epoch (the same
+    segments the NLPs use, so that continuity is exact). Returns one array per segment."""
+    X = numeric(maps.to_model(ca.DM.zeros(6), maps.s0))
+    out = []
+    for s, S, n in zip(s_starts, lengths, steps):
+        if S > 0:
+            X = np.array(rk4_chain(maps.model, int(n))(X, ca.DM.zeros(3), maps.p, s, S)[:, -1]).ravel()
+        out.append(np.array(maps.chief_split(ca.DM(X))).ravel())
+    return out
 
 
 # --------------------------------------------------------------------------- shooting NLP
@@ -158,17 +210,21 @@ class ShootingOutcome:
 
 
 class ShootingNLP:
-    """Shooting NLP for one model and chief; built once, solved for any given state(s).
+    """Shooting NLP for one model structure; built once, solved for any chief and given state(s).
 
-    Parameters: ``maps`` (model + chief), ``horizon_orbits`` N, ``free`` components,
-    ``objective`` ("geometry" | "insertion_dv"), ``transcription`` ("single" | "multiple"),
-    ``integrator`` ("rk4" | "cvodes", single shooting only), ``steps_per_orbit`` (RK4 steps, or
-    cvodes samples for the per-orbit means), ``nodes_per_orbit`` (multiple shooting),
-    ``weights`` (6, geometry objective), ``secular`` (J2 models), ``closure`` (Keplerian:
-    "along_track" or "full"), ``length_km`` (the scale L), ``solver`` (config name).
-    ``n_deputies`` > 1 stacks one copy per deputy into a joint NLP, with
-    |r_i - r_j| >= ``min_separation_km`` for every pair at ``separation_samples_per_orbit``
-    uniform samples of the horizon.
+    Parameters: ``maps`` (model + chief: the chief the NLP is first bound to), ``horizon_orbits``
+    N, ``free`` components, ``objective`` ("geometry" | "insertion_dv"), ``transcription``
+    ("single" | "multiple"), ``integrator`` ("rk4" | "cvodes", single shooting only),
+    ``steps_per_orbit`` (RK4 steps, or cvodes samples for the per-orbit means),
+    ``nodes_per_orbit`` (multiple shooting), ``weights`` (6, geometry objective), ``secular``
+    (J2 models), ``closure`` (Keplerian: "along_track" or "full"), ``length_km`` (the scale L, a
+    parameter), ``solver`` (config name). ``n_deputies`` > 1 stacks one copy per deputy into a
+    joint NLP, with |r_i - r_j| >= ``min_separation_km`` for every pair at
+    ``separation_samples_per_orbit`` uniform samples of the horizon.
+
+    The chief and L are NLP parameters (module docstring): :meth:`bind` (or ``maps=`` /
+    ``length_km=`` of :meth:`solve`) switches to another chief of the same structure without a
+    rebuild.
     """
 
     def __init__(self, maps: ModelMaps, horizon_orbits: int = 1, free: Sequence[str] = ("vy",),
@@ -179,6 +235,7 @@ class ShootingNLP:
                  closure: str = "along_track", n_deputies: int = 1, min_separation_km: Optional[float] = None,
                  separation_samples_per_orbit: int = 20):
         self.maps = maps
+        self.build_maps = maps
         self.N = int(horizon_orbits)
         self.free = [FREE_NAMES.index(c) for c in free]
         self.objective = objective
@@ -189,7 +246,6 @@ class ShootingNLP:
         self.w = np.ones(6) if weights is None else np.asarray(weights, float)
         self.secular = tuple(secular)
         self.L = float(length_km)
-        self.sc = scales(maps, self.L)
         self.keplerian = maps.keplerian
         self.solver_name = solver
         self.n_dep = int(n_deputies)
@@ -209,44 +265,57 @@ class ShootingNLP:
         if self.spo % self.npo:
             raise ValueError("steps_per_orbit must be a multiple of nodes_per_orbit")
         self.flow = Flow(maps, integrator, cvodes_tol)
-        self.s_nodes = maps.s0 + maps.s_per_orbit() * np.arange(self.N * self.spo + 1) / self.spo
         self._build()
+        self.bind(maps, self.L)
 
     # ---------------------------------------------------------------- build
-    def _pieces(self, tag: str):
+    def _node_grid(self, s0, Ts):
+        """Independent-variable values of the N spo + 1 RK4 nodes (a row; symbolic if s0 or Ts is)."""
+        k = np.arange(self.N * self.spo + 1)
+        if isinstance(s0, (ca.MX, ca.SX)) or isinstance(Ts, (ca.MX, ca.SX)):
+            return s0 + Ts * ca.DM(k).T / self.spo
+        return s0 + Ts * k / self.spo
+
+    def _pieces(self, tag: str, cp, Lsym, cnodes):
         """Symbolic pieces for one deputy: (variables, given-state parameter, objective,
-        constraints, bounds, LVLH nodes (6, N spo + 1))."""
+        constraints, bounds, LVLH nodes (6, N spo + 1)). cp: chief parameters, Lsym: the scale
+        L, cnodes: chief part at the multiple-shooting nodes 1.. (or None)."""
         maps, N, spo, flow = self.maps, self.N, self.spo, self.flow
+        c = maps.chief_values(cp)
         nf = len(self.free)
         z = ca.MX.sym(f"z_{tag}", nf)
         xg = ca.MX.sym(f"xg_{tag}", 6)
-        sc = ca.DM(self.sc)
+        sc = scales(maps, Lsym, cp)
         dx = ca.MX.zeros(6)
         for j, i in enumerate(self.free):
-            dx[i] = z[j] * self.sc[i]
+            dx[i] = z[j] * sc[i]
         x0 = xg + dx
-        s0 = maps.s0
-        Ts = maps.s_per_orbit()
+        s0 = c.s0
+        Ts = c.Ts
+        s_nodes = self._node_grid(s0, Ts)
         g, lbg, ubg = [], [], []
         variables = [z]
         if self.transcription == "single":
-            Xn = flow.nodes(maps.to_model(x0, s0), s0, N * Ts, N * spo)
-            Ln = flow.lvlh_nodes(Xn, self.s_nodes)
+            Xn = flow.nodes(maps.to_model(x0, s0, par=cp), s0, N * Ts, N * spo, p=c.p)
+            Ln = flow.lvlh_nodes(Xn, s_nodes, par=cp)
         else:
             nseg = N * self.npo
             m = spo // self.npo
             seg_S = Ts / self.npo
-            cps = self._chief_nodes(nseg, m, seg_S)
             xi = ca.MX.sym(f"xi_{tag}", 6, nseg - 1) if nseg > 1 else None
             if xi is not None:
                 variables.append(ca.vec(xi))
             cols = []
             xs = x0
+            seg = rk4_chain(maps.model, m)
             for k in range(nseg):
                 sk = s0 + k * seg_S
-                Xk = maps.to_model(xs, sk, None if cps is None else ca.DM(cps[k]))
-                Xseg = rk4_chain(maps.model, m)(Xk, ca.DM.zeros(3), maps.p, sk, seg_S)
-                Lseg = flow.lvlh_nodes(Xseg, sk + seg_S * np.arange(m + 1) / m)
+                cpk = None
+                if maps.has_chief_part:
+                    cpk = c.part0 if k == 0 else cnodes[:, k - 1]
+                Xk = maps.to_model(xs, sk, cpk, par=cp)
+                Xseg = seg(Xk, ca.DM.zeros(3), c.p, sk, seg_S)
+                Lseg = flow.lvlh_nodes(Xseg, sk + seg_S * ca.DM(np.arange(m + 1)).T / m, par=cp)
                 cols.append(Lseg if k == nseg - 1 else Lseg[:, :-1])
                 if k < nseg - 1:
                     xnext = xi[:, k] * sc
@@ -262,7 +331,7 @@ class ShootingNLP:
                 ubg += [0.0] * 6
                 self.formulation = f"closure x({N} T) = x(0) in LVLH (6 equations)"
             else:
-                g.append((Ln[1, -1] - x0[1]) / self.L)
+                g.append((Ln[1, -1] - x0[1]) / Lsym)
                 lbg.append(0.0)
                 ubg.append(0.0)
                 self.formulation = (f"along-track closure y({N} T) = y(0) (the secular direction of the rank-1 "
@@ -270,11 +339,11 @@ class ShootingNLP:
         else:
             for term in self.secular:
                 if term == "along_track":
-                    g.append(lsq_slope(orbit_means(Ln, self.s_nodes, maps, spo, N, rows=(1,))[1]) / self.L)
+                    g.append(lsq_slope(orbit_means(Ln, s_nodes, maps, spo, N, rows=(1,), par=cp)[1]) / Lsym)
                 elif term == "radial":
-                    g.append(lsq_slope(orbit_means(Ln, self.s_nodes, maps, spo, N, rows=(0,))[0]) / self.L)
+                    g.append(lsq_slope(orbit_means(Ln, s_nodes, maps, spo, N, rows=(0,), par=cp)[0]) / Lsym)
                 elif term == "cross_track":
-                    g.append(lsq_slope(orbit_means(Ln, self.s_nodes, maps, spo, N, rows=(2,), square=True)[2]) / self.L**2)
+                    g.append(lsq_slope(orbit_means(Ln, s_nodes, maps, spo, N, rows=(2,), square=True, par=cp)[2]) / Lsym**2)
                 else:
                     raise ValueError(f"unknown secular term {term!r}")
                 lbg.append(0.0)
@@ -290,10 +359,20 @@ class ShootingNLP:
             raise ValueError(f"objective must be geometry or insertion_dv, got {self.objective!r}")
         return ca.vertcat(*variables), xg, f, g, lbg, ubg, Ln
 
+    def _n_chief_nodes(self) -> int:
+        if self.transcription != "multiple" or not self.maps.has_chief_part:
+            return 0
+        return self.N * self.npo - 1
+
     def _build(self) -> None:
+        maps = self.maps
+        cp = maps.cp_sym
+        Lsym = ca.MX.sym("L")
+        ncn = self._n_chief_nodes()
+        cnodes = ca.MX.sym("chief_nodes", maps.n_part, ncn) if ncn > 0 else None
         xs, ps, fs, gs, lbg, ubg, Ls = [], [], 0, [], [], [], []
         for i in range(self.n_dep):
-            x, xg, f, g, lo, hi, Ln = self._pieces(f"d{i}")
+            x, xg, f, g, lo, hi, Ln = self._pieces(f"d{i}", cp, Lsym, cnodes)
             xs.append(x)
             ps.append(xg)
             fs = fs + f
@@ -308,34 +387,62 @@ class ShootingNLP:
             for i in range(self.n_dep):
                 for j in range(i + 1, self.n_dep):
                     for c in idx:
-                        gs.append(ca.sumsqr(Ls[i][0:3, c] - Ls[j][0:3, c]) / self.L**2)
-                        lbg.append((self.min_sep / self.L) ** 2)
+                        gs.append(ca.sumsqr(Ls[i][0:3, c] - Ls[j][0:3, c]) / Lsym**2)
+                        lbg.append(np.nan)  # (min_separation / L)^2, set by bind()
                         ubg.append(np.inf)
                         self.n_sep += 1
         self.sizes = [int(x.numel()) for x in xs]
         x_all = ca.vertcat(*xs)
-        p_all = ca.vertcat(*ps)
+        p_chief = [cp, Lsym] + ([ca.vec(cnodes)] if cnodes is not None else [])
+        p_all = ca.vertcat(*ps, *p_chief)
         gg = ca.vertcat(*gs)
-        self.lbg, self.ubg = np.array(lbg, float), np.array(ubg, float)
+        self._lbg0, self._ubg0 = np.array(lbg, float), np.array(ubg, float)
         self.nz = len(self.free)
         cfg = load_solver_config(self.solver_name)
         expand = cfg.expand and self.integrator == "rk4"
         self.solver = NLPSolver(x_all, fs, gg, p=p_all, config=cfg, expand=expand, name=f"shoot_{self.maps.name}")
         self._eval = ca.Function("shoot_eval", [x_all, p_all], [ca.vertcat(*Ls), gg])
 
+    # ---------------------------------------------------------------- chief binding
+    def bind(self, maps: ModelMaps, length_km: Optional[float] = None) -> "ShootingNLP":
+        """Use this built NLP for ``maps``' chief (same model structure) and scale ``length_km``
+        (default: keep L). Sets the numeric parameter block, scales, node grid and bounds.
+        Returns self."""
+        if not maps.compatible(self.build_maps):
+            raise ValueError(f"ShootingNLP built for {self.build_maps.structure_key()} cannot serve "
+                             f"{maps.structure_key()} (model, frame rate or J2 = 0 differ)")
+        self.maps = maps
+        self.flow.maps = maps
+        if length_km is not None:
+            self.L = float(length_km)
+        self.sc = scales(maps, self.L)
+        self.s_nodes = maps.s0 + maps.s_per_orbit() * np.arange(self.N * self.spo + 1) / self.spo
+        self._cp_dm = ca.DM(maps.cp_values())
+        parts = [maps.cp_values(), [self.L]]
+        self._cnodes = None
+        if self.transcription == "multiple" and maps.has_chief_part:
+            self._cnodes = self._chief_nodes(self.N * self.npo, self.spo // self.npo, maps.s_per_orbit() / self.npo)
+            if self._n_chief_nodes():
+                parts.append(np.concatenate(self._cnodes[1:]))
+        self._p_chief = np.concatenate(parts)
+        self.lbg, self.ubg = self._lbg0.copy(), self._ubg0.copy()
+        if self.n_sep:
+            self.lbg[-self.n_sep:] = (self.min_sep / self.L) ** 2
+        return self
+
+    def parameters(self, x_given: Sequence) -> np.ndarray:
+        """The NLP's parameter vector for the given states and the bound chief and L."""
+        return np.concatenate([np.asarray(x, float) for x in x_given] + [self._p_chief])
+
     def _chief_nodes(self, nseg: int, m: int, seg_S: float):
         """Numeric chief part of the model state at each multiple-shooting node (truth,
-        nonlinear), from the same RK4 segments the NLP uses (so continuity is exact)."""
+        nonlinear) of the bound chief, from the same RK4 segments the NLP uses (so continuity
+        is exact). Node 0 is the epoch."""
         maps = self.maps
         if not maps.has_chief_part:
             return None
-        seg = rk4_chain(maps.model, m)
-        X = numeric(maps.to_model(ca.DM.zeros(6), maps.s0))
-        out = []
-        for k in range(nseg):
-            out.append(np.array(maps.chief_split(ca.DM(X))).ravel())
-            X = np.array(seg(X, ca.DM.zeros(3), maps.p, maps.s0 + k * seg_S, seg_S)[:, -1]).ravel()
-        return out
+        starts = [maps.s0 + (k - 1) * seg_S for k in range(nseg)]
+        return chief_rk4_nodes(maps, starts, [0.0] + [seg_S] * (nseg - 1), [m] * nseg)
 
     # ---------------------------------------------------------------- solve
     def initial_guess(self, x_given, x_warm=None) -> np.ndarray:
@@ -352,7 +459,7 @@ class ShootingNLP:
         maps = self.maps
         m = self.spo // self.npo
         seg_S = maps.s_per_orbit() / self.npo
-        cps = self._chief_nodes(self.N * self.npo, m, seg_S)
+        cps = self._cnodes  # the bound chief's, as in the parameter vector
         x = np.array(xg, float).copy()
         for j, i in enumerate(self.free):
             x[i] += z0[j] * self.sc[i]
@@ -362,21 +469,25 @@ class ShootingNLP:
             sk = maps.s0 + k * seg_S
             Xm = numeric(maps.to_model(ca.DM(x), sk, None if cps is None else ca.DM(cps[k])))
             Xe = seg(Xm, ca.DM.zeros(3), maps.p, sk, seg_S)[:, -1]
-            x = np.array(self.flow.lvlh_fn()(Xe, sk + seg_S)).ravel()
+            x = np.array(self.flow.lvlh(Xe, sk + seg_S, self._cp_dm)).ravel()
             out.append(x / self.sc)
         return out
 
-    def solve(self, x_given, x_warm=None) -> ShootingOutcome:
-        """Solve for one deputy (n_deputies = 1); see :meth:`solve_joint` for several."""
-        outs, _, _ = self.solve_joint([x_given], [x_warm])
+    def solve(self, x_given, x_warm=None, maps: Optional[ModelMaps] = None, length_km: Optional[float] = None) -> ShootingOutcome:
+        """Solve for one deputy (n_deputies = 1); see :meth:`solve_joint` for several. ``maps`` /
+        ``length_km``: bind to that chief / scale first (default: the bound ones)."""
+        outs, _, _ = self.solve_joint([x_given], [x_warm], maps=maps, length_km=length_km)
         return outs[0]
 
-    def solve_joint(self, x_given: Sequence, x_warm: Sequence) -> tuple[list, SolveResult, Optional[float]]:
+    def solve_joint(self, x_given: Sequence, x_warm: Sequence, maps: Optional[ModelMaps] = None,
+                    length_km: Optional[float] = None) -> tuple[list, SolveResult, Optional[float]]:
         """Solve for n_deputies given states (warm starts may be None). Returns
         (outcomes, solve result, minimum sampled separation in km or None)."""
+        if maps is not None or length_km is not None:
+            self.bind(maps or self.maps, length_km)
         xgs = [np.asarray(x, float) for x in x_given]
         w0 = np.concatenate([self.initial_guess(xgs[i], x_warm[i]) for i in range(self.n_dep)])
-        pv = np.concatenate(xgs)
+        pv = self.parameters(xgs)
         res = self.solver.solve(w0, p=pv, lbg=self.lbg, ubg=self.ubg)
         Lall, gv = self._eval(res.x, pv)
         Lall = np.array(Lall)
@@ -402,12 +513,31 @@ class ShootingNLP:
         return outs, res, sep
 
 
+def _key_value(v):
+    if isinstance(v, (list, tuple, np.ndarray)):
+        return tuple(_key_value(a) for a in v)
+    if hasattr(v, "__dataclass_fields__"):
+        return tuple((k, _key_value(getattr(v, k))) for k in v.__dataclass_fields__)
+    if isinstance(v, np.generic):
+        return v.item()
+    return v
+
+
+def structural_key(kind: str, maps: ModelMaps, kw: dict, exclude=("length_km",)) -> tuple:
+    """Cache key of an NLP: its kind, the model structure (ModelMaps.structure_key: model,
+    frame rate, Keplerian or not) and the structural options; never the chief's numbers, and
+    not the parametric options named in ``exclude`` (the scale L)."""
+    return (kind,) + maps.structure_key() + (tuple(sorted((k, _key_value(v)) for k, v in kw.items() if k not in exclude)),)
+
+
 def shooting_solver(maps: ModelMaps, **kw) -> ShootingNLP:
-    """A cached :class:`ShootingNLP` (one build per model, chief and structural options)."""
-    key = ("shooting", maps.name, id(maps.model), tuple(np.round(maps.chief.r, 9)), tuple(np.round(maps.chief.v, 12)),
-           maps.rate, tuple(sorted((k, tuple(v) if isinstance(v, (list, tuple, np.ndarray)) else v) for k, v in kw.items())))
-    return cached_solver(key, lambda: ShootingNLP(maps, **kw))
+    """A cached :class:`ShootingNLP`, bound to ``maps``' chief and ``length_km``: one build per
+    model structure and structural options (the chief and L are parameters)."""
+    L = kw.pop("length_km", 1.0)
+    nlp = cached_solver(structural_key("shooting", maps, kw), lambda: ShootingNLP(maps, length_km=L, **kw))
+    return nlp.bind(maps, L)
 
 
 __all__ = ["ShootingNLP", "ShootingOutcome", "shooting_solver", "Flow", "orbit_means", "lsq_slope",
-           "trapezoid_weights", "scales", "FREE_NAMES", "SECULAR_TERMS", "DEFAULT_STEPS"]
+           "trapezoid_weights", "scales", "chief_rk4_nodes", "structural_key", "FREE_NAMES", "SECULAR_TERMS",
+           "DEFAULT_STEPS"]

@@ -32,9 +32,9 @@ def _scalar(v):
 
 
 def _builds() -> int:
-    from ..nlp import ipopt
+    from ..nlp.ipopt import build_count
 
-    return len(getattr(ipopt, "_SOLVERS", {}))
+    return build_count()
 
 
 def run_case(payload: dict) -> dict:
