@@ -355,3 +355,18 @@ def test_shipped_monte_carlo_sweep(tmp_path):
         assert float(rows[j]["deputies[0].lvlh.r_km[0]"]) == pytest.approx(-0.011266492712201 + dx, abs=1e-15)
         assert float(rows[j]["deputies[0].lvlh.r_km[2]"]) == pytest.approx(0.1 + dz, abs=1e-15)
     assert set(s["figures"]) == {"dv.png", "dv_vs_r_km_0.png"}
+
+
+def test_solve_sweep_builds_the_nlp_once_per_worker(tmp_path):
+    """Truth shooting over chief inclination: one NLP build serves every case of the worker
+    (the chief enters as parameters), each case warm-starts from its analytical correction and
+    removes the HCW ICs' J2 drift."""
+    spec = load_sweep(ROOT / "problems" / "sweeps" / "leo_shooting_trade.yaml")
+    spec.grid = [("chief.elements.i_deg", [45.0, 98.2]), ("deputies[0].projected_circular.rho_km", [1.0])]
+    s = run_sweep(spec, tmp_path, workers=1, quiet=True, plots=False)
+    rows = rows_of(tmp_path / "cases.csv")
+    assert s["status"] == "ok" and [r["builds"] for r in rows] == ["1", "0"]
+    for r in rows:
+        assert abs(float(r["truth_drift_m_per_orbit"])) < 0.01 < abs(float(r["hcw_drift_m_per_orbit"]))
+    # the J2 drift of the HCW ICs depends on inclination, and so does the insertion change
+    assert float(rows[0]["hcw_drift_m_per_orbit"]) != pytest.approx(float(rows[1]["hcw_drift_m_per_orbit"]), rel=0.05)
