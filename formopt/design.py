@@ -43,7 +43,8 @@ Result document: {"type", "model", "status" ("ok" | "failed"), "failures", "form
 "impulses": [{"t_s", "dv_mps" (3, LVLH)}], "total_dv_mps", "truth": {"along_track_drift_m_per_orbit",
 "requirement_residual", "passed", ...}, "analytical": {...}, "solver": {...}, "lower_bound"}],
 "analytical": {"method", "total_dv_mps", "truth"}, "solver": {"status", "iterations", "wall_s",
-"solves", "runs"}, "lower_bound": {...} | null, "warm_start", "warm_start_used", "build_s"}.
+"solves", "runs"}, "lower_bound": {...} | null, "warm_start", "warm_start_used", "build_s"}
+(build_s: the NLP build time this call paid; 0 when a cached build of the same shape was reused).
 
 ``solve_problem(problem, progress=None)`` returns the JSON-serializable result document;
 ``compare_problem(problem)`` adds the analytical-vs-optimized table. A run's ``status`` is "ok"
@@ -73,7 +74,7 @@ from .constants import ConfigError
 from .elements import Chief
 from .metrics import along_track_drift, energy_mismatch
 from .models import MODEL_NAMES, get_model
-from .nlp.ipopt import DEFAULT_SOLVER, load_solver_config
+from .nlp.ipopt import DEFAULT_SOLVER, build_count, load_solver_config
 from .nlp.keeping import ImpulsePlan, Requirement, fly, impulsive_solver
 from .nlp.lvlh_sx import ModelMaps
 from .nlp.shooting import DEFAULT_STEPS, FREE_NAMES, SECULAR_TERMS, shooting_solver
@@ -456,6 +457,12 @@ def _tolerances(spec: DesignSpec, L: float) -> tuple[float, float]:
     return drift, pos
 
 
+def _built(nlp, builds_before: int) -> float:
+    """Build time this call paid: the NLP's build time if it was built now, 0 if a cached build
+    (same model and shape, any chief) was reused."""
+    return float(nlp.solver.build_s) if build_count() > builds_before else 0.0
+
+
 def _say(progress, msg):
     if progress is not None:
         progress(msg)
@@ -655,9 +662,10 @@ def _solve_shooting(problem: Problem, spec: DesignSpec, progress) -> dict:
               length_km=L, solver=spec.solver, closure=spec.closure)
     joint = spec.joint and len(problem.deputies) > 1
     _say(progress, f"building shooting NLP ({spec.model}, {spec.transcription} shooting, {int(spec.horizon_orbits)} orbits)")
+    b0 = build_count()
     nlp = shooting_solver(maps, **kw)
     doc["formulation"] = nlp.formulation
-    doc["build_s"] = nlp.solver.build_s
+    doc["build_s"] = _built(nlp, b0)
     warms = [warm_state(spec.warm_start, chief, d.lvlh) for d in problem.deputies]
     doc["warm_start"] = spec.warm_start or "none"
     doc["warm_start_used"] = sorted({w[2] for w in warms})
@@ -672,9 +680,10 @@ def _solve_shooting(problem: Problem, spec: DesignSpec, progress) -> dict:
         doc["independent"] = {"total_dv_mps": [1e3 * float(np.linalg.norm(o.x0_lvlh[3:] - d.lvlh[3:])) for d, o, _ in results],
                               "status": [o.solve.status for _, o, _ in results]}
         _say(progress, f"building the joint NLP ({len(problem.deputies)} deputies, min separation {spec.min_separation_km} km)")
+        b0 = build_count()
         jnlp = shooting_solver(maps, **kw, n_deputies=len(problem.deputies), min_separation_km=spec.min_separation_km,
                                separation_samples_per_orbit=spec.separation_samples_per_orbit)
-        doc["build_s"] += jnlp.solver.build_s
+        doc["build_s"] += _built(jnlp, b0)
         outs, res, sep = jnlp.solve_joint([d.lvlh for d in problem.deputies], [o.x0_lvlh for _, o, _ in results])
         runs = [res]
         results = list(zip(problem.deputies, outs, [res] * len(outs)))
@@ -734,9 +743,10 @@ def _solve_impulsive(problem: Problem, spec: DesignSpec, progress) -> dict:
               max_dv_kms=(spec.max_dv_mps * 1e-3 if spec.max_dv_mps else None), solver=spec.solver,
               epigraph=spec.epigraph)
     _say(progress, f"building {spec.type} NLP ({spec.model}, {plan.count} impulse(s), {H:g} orbits)")
+    b0 = build_count()
     nlp = impulsive_solver(maps, **kw)
     doc["formulation"] = nlp.formulation
-    doc["build_s"] = nlp.solver.build_s
+    doc["build_s"] = _built(nlp, b0)
     part = nlp.parts[0]
     # analytical designs and warm starts, per deputy
     analyticals, guesses, tguess, refs, tgts = [], [], [], [], []
@@ -762,9 +772,10 @@ def _solve_impulsive(problem: Problem, spec: DesignSpec, progress) -> dict:
         doc["independent"] = {"total_dv_mps": [1e3 * o.total_dv_kms for _, o in results],
                               "status": [o.solve.status for _, o in results]}
         _say(progress, f"building the joint NLP ({len(problem.deputies)} deputies, min separation {spec.min_separation_km} km)")
+        b0 = build_count()
         jnlp = impulsive_solver(maps, **kw, n_deputies=len(problem.deputies), min_separation_km=spec.min_separation_km,
                                 separation_samples_per_orbit=spec.separation_samples_per_orbit)
-        doc["build_s"] += jnlp.solver.build_s
+        doc["build_s"] += _built(jnlp, b0)
         jg = [o.dv_kms for _, o in results]
         jt = [list(o.times_s / T) if plan.free_times else None for _, o in results]
         outs, res, sep = jnlp.solve([d.lvlh for d in problem.deputies], jg, tgts, refs, jt)

@@ -1,0 +1,613 @@
+"""Fast fixed-step truth propagation: a Stoermer-Cowell multistep scheme generated with CasADi.
+
+Dynamics (the truth model, :mod:`formopt.models.truth`): chief and deputy each in ECI under
+two-body + J2 gravity, Ginn Eq. 3.20 added to Eq. 3.5 (Eq. 3.27-3.28; book Eq. 4.93)::
+
+    r'' = g(r) = -mu r / |r|^3 [1 + 3/2 J2 (Re/|r|)^2 (1 - 5 z^2/|r|^2)]   (x, y components)
+    z'' =        -mu z / |r|^3 [1 + 3/2 J2 (Re/|r|)^2 (3 - 5 z^2/|r|^2)]
+
+Units km, s, rad. The acceleration depends on position only, so the second-order form is
+integrated directly (no velocity in the force evaluation).
+
+Scheme ("sc<p>", Stoermer-Cowell PECE of order p, k = p - 1 back values; Hairer, Norsett &
+Wanner, *Solving ODEs I*, Sec. III.10). With a fixed step h, t_n = n h and a_n = g(r_n):
+
+- predictor (explicit Stoermer, k points):   r* = 2 r_n - r_{n-1} + h^2 sum_{i<k} s_i a_{n-i}
+- evaluate:                                  a* = g(r*)
+- corrector (implicit Cowell, k+1 points):   r_{n+1} = 2 r_n - r_{n-1} + h^2 (c_0 a* + sum c_{i+1} a_{n-i})
+- evaluate:                                  a_{n+1} = g(r_{n+1})
+- velocity at output samples:                v_n = (r_n - r_{n-1}) / h + h sum_{i<k} w_i a_{n-i}
+
+The weights are integrals of Lagrange polynomials on the integer nodes (computed here in exact
+rational arithmetic, :func:`lagrange_weights`): s_i and c_i integrate against the kernel
+(1 - |s|) on [-1, 1] (r(t+h) - 2 r(t) + r(t-h) = h^2 int (1-|s|) a(t + s h) ds), w_i against
+(1 + s) on [-1, 0] (Taylor's formula with integral remainder). The predictor error enters the
+corrector multiplied by h^2 c_0 dg/dr, so the PECE pair has the corrector's order p = k + 1.
+Two force evaluations per step. Round-off: the state carries d_n = r_n - r_{n-1} (summed form),
+not r_{n-1}, and the accelerations are stored pre-multiplied by h^2 (g is linear in mu, so
+g(r; h^2 mu) costs nothing extra).
+
+Start: the k - 1 back values r_{-1} .. r_{-(k-1)} are first guessed with one classical RK4 step
+backwards per step, then refined by a fixed number of sweeps of the implicit start formula
+r_{-j} = r_0 - j h v_0 + h^2 sum_i W_ji a_{-i}, W_ji = int_0^{-j} (-j - s) L_i(s) ds (the
+double integral of the polynomial interpolating a on the start window); each sweep gains a
+factor ~ (k h)^2 |dg/dr| (about 10 for the default steps), so the start error is at the level
+of the scheme's own truncation error. All samples, including those in the first k steps, then
+come from the multistep loop, and sample 0 is the initial state exactly.
+
+Chief and deputy use one step sequence (one system, or the same kernel for every deputy of a
+Monte Carlo batch, where the chief is integrated once: a fixed-step method applied to
+decoupled bodies with identical steps is the same as applied to the stacked system), so their
+truncation errors cancel in the relative state (shared/PERFORMANCE.md: 200-1000x below the
+absolute error).
+
+Time scaling: the built Function takes p = [mu, re, j2, span]; h = span / n_steps inside, so
+one compiled Function serves every chief and body for a given (order, columns, samples, steps
+per sample). The loop lives inside CasADi (``mapaccum`` over blocks of unrolled steps, ``fold``
+for long sample intervals) and is compiled by :func:`formopt.jit.compiled`.
+
+Step count (:func:`steps_per_orbit`) comes from an accuracy target, see its docstring; the
+step must divide the sample interval, so n_steps = (samples - 1) * m with the smallest integer
+m reaching the target.
+
+Public API:
+
+- ``propagate_truth(chief, x0_lvlh, orbits=5, samples=1001, rate="exact", tol_km=1e-6)`` ->
+  :class:`formopt.propagate.Trajectory` (method "sc10-compiled", or "sc10" uncompiled);
+- ``propagate_batch(chief, X0_lvlh (N, 6), orbits, rate="exact", tol_km=1e-6)`` -> final LVLH
+  states (N, 6); ``propagate_batch_grid(..., samples)`` -> :class:`Batch` with every sample;
+- ``steps_per_orbit`` / ``steps_per_sample``: the step-count rule; ``build`` / ``kernel``: the
+  CasADi Function and its cached (compiled) evaluator.
+
+Measured (bench/bench_propagation.py, notes/performance.md; Ginn Example 1, 5 orbits, 1001
+samples): 0.23-0.26 ms compiled for the integration, 0.7-1.0x heyoka and ~300x faster than
+scipy DOP853, at 0.00075 mm; Monte Carlo 19 000-32 000 cases/s, ~100x a Python loop of cvodes.
+"""
+from __future__ import annotations
+
+import math
+import threading
+from collections.abc import Sequence
+from dataclasses import dataclass
+from fractions import Fraction
+
+import casadi as ca
+import numpy as np
+
+from . import jit
+from .elements import Chief
+from .frames import RATES, eci_to_lvlh_batch, lvlh_dcm, lvlh_rate
+from .propagate import Trajectory
+
+DEFAULT_ORDER = 10
+ORDERS = (8, 10, 12)
+START_SWEEPS = 4
+UNROLL_BUDGET = 10  # steps x columns unrolled per loop iteration of the generated code
+BATCH_COLUMNS = 2   # bodies integrated side by side in one Monte Carlo kernel call
+
+_FUNCTIONS: dict = {}
+_LOCK = threading.Lock()
+
+
+# --------------------------------------------------------------------------- multistep weights
+def _poly_mul(a: Sequence[Fraction], b: Sequence[Fraction]) -> list[Fraction]:
+    out = [Fraction(0)] * (len(a) + len(b) - 1)
+    for i, x in enumerate(a):
+        for j, y in enumerate(b):
+            out[i + j] += x * y
+    return out
+
+
+def _poly_integral(a: Sequence[Fraction], lo, hi) -> Fraction:
+    lo, hi = Fraction(lo), Fraction(hi)
+    return sum((c * (hi ** (i + 1) - lo ** (i + 1)) / (i + 1) for i, c in enumerate(a)), Fraction(0))
+
+
+def lagrange_weights(nodes: Sequence[int], segments) -> list[Fraction]:
+    """Exact weights q_i = sum over segments (lo, hi, w) of int_lo^hi w(s) L_i(s) ds.
+
+    L_i is the Lagrange basis polynomial of ``nodes`` (in units of h); w is a polynomial given
+    by its ascending coefficients. So sum_i q_i f(nodes_i) integrates w * (the interpolant of f).
+    """
+    out = []
+    for i, si in enumerate(nodes):
+        L = [Fraction(1)]
+        for j, sj in enumerate(nodes):
+            if j != i:
+                L = _poly_mul(L, [Fraction(-sj, si - sj), Fraction(1, si - sj)])
+        out.append(sum((_poly_integral(_poly_mul(L, [Fraction(c) for c in w]), lo, hi) for lo, hi, w in segments),
+                       Fraction(0)))
+    return out
+
+
+_HAT = ((-1, 0, (1, 1)), (0, 1, (1, -1)))  # the kernel 1 - |s| on [-1, 1]
+
+
+def stormer_weights(k: int) -> list[Fraction]:
+    """Explicit Stoermer: r_{n+1} - 2 r_n + r_{n-1} = h^2 sum_i s_i a_{n-i}, i = 0..k-1."""
+    return lagrange_weights([-i for i in range(k)], _HAT)
+
+
+def cowell_weights(k: int) -> list[Fraction]:
+    """Implicit Cowell: r_{n+1} - 2 r_n + r_{n-1} = h^2 sum_i c_i a_{n+1-i}, i = 0..k-1."""
+    return lagrange_weights([1 - i for i in range(k)], _HAT)
+
+
+def velocity_weights(k: int) -> list[Fraction]:
+    """v_n = (r_n - r_{n-1}) / h + h sum_i w_i a_{n-i}, i = 0..k-1."""
+    return lagrange_weights([-i for i in range(k)], ((-1, 0, (1, 1)),))
+
+
+def start_weights(k: int) -> list[list[Fraction]]:
+    """W[j][i]: r_{-j} = r_0 - j h v_0 + h^2 sum_i W[j][i] a_{-i} (j, i = 0..k-1)."""
+    return [lagrange_weights([-i for i in range(k)], ((0, -j, (-j, -1)),)) for j in range(k)]
+
+
+# --------------------------------------------------------------------------- force model
+def gravity(r, mu, re, j2):
+    """Two-body + J2 acceleration (Ginn Eq. 3.20 + 3.5) of one ECI position, as SX.
+
+    One division and one square root. Linear in mu: called with h^2 mu it returns h^2 g.
+    """
+    x, y, z = r[0], r[1], r[2]
+    ir2 = 1.0 / (x * x + y * y + z * z)
+    m3 = mu * ir2 * ca.sqrt(ir2)
+    k = 1.5 * j2 * re * re * ir2
+    z2 = 5.0 * z * z * ir2
+    cxy = m3 * (1.0 + k * (1.0 - z2))
+    return ca.vertcat(-cxy * x, -cxy * y, -m3 * (1.0 + k * (3.0 - z2)) * z)
+
+
+def _forces(R, p, cols: int):
+    return ca.vertcat(*[gravity(R[3 * j:3 * j + 3], p[0], p[1], p[2]) for j in range(cols)])
+
+
+def _tree_sum(terms: list):
+    """Pairwise sum (shorter dependency chains in the generated code than a running sum)."""
+    while len(terms) > 1:
+        terms = [terms[i] + terms[i + 1] if i + 1 < len(terms) else terms[i] for i in range(0, len(terms), 2)]
+    return terms[0]
+
+
+def _split_rv(x, cols: int):
+    r = ca.vertcat(*[x[6 * j:6 * j + 3] for j in range(cols)])
+    v = ca.vertcat(*[x[6 * j + 3:6 * j + 6] for j in range(cols)])
+    return r, v
+
+
+def _join_rv(r, v, cols: int):
+    return ca.vertcat(*[ca.vertcat(r[3 * j:3 * j + 3], v[3 * j:3 * j + 3]) for j in range(cols)])
+
+
+# --------------------------------------------------------------------------- scheme pieces
+def _sc_step_expr(s, p, cols: int, k: int):
+    """One PECE step on the state s = [R, D, A_0 .. A_{k-1}] (A = h^2 a), p = [h^2 mu, re, j2]."""
+    S = [float(c) for c in stormer_weights(k)]
+    C = [float(c) for c in cowell_weights(k + 1)]
+    n3 = 3 * cols
+    R, D = s[:n3], s[n3:2 * n3]
+    A = [s[(2 + i) * n3:(3 + i) * n3] for i in range(k)]
+    # oldest terms first, the newest acceleration last: it is the one the previous step just made
+    Dp = (D + _tree_sum([S[i] * A[i] for i in range(k - 1, 0, -1)])) + S[0] * A[0]
+    Ap = _forces(R + Dp, p, cols)
+    Dc = (D + _tree_sum([C[i + 1] * A[i] for i in range(k - 1, -1, -1)])) + C[0] * Ap
+    Rc = R + Dc
+    return ca.vertcat(Rc, Dc, _forces(Rc, p, cols), *A[:k - 1])
+
+
+def _sc_output_expr(s, h, cols: int, k: int):
+    """[r, v] per column from the multistep state (velocity formula of the module docstring)."""
+    G = [float(c) for c in velocity_weights(k)]
+    n3 = 3 * cols
+    R, D = s[:n3], s[n3:2 * n3]
+    A = [s[(2 + i) * n3:(3 + i) * n3] for i in range(k)]
+    return _join_rv(R, (D + _tree_sum([G[i] * A[i] for i in range(k - 1, -1, -1)])) / h, cols)
+
+
+def _block(cols: int, k: int, samples_per_block: int, steps_per_sample: int) -> ca.Function:
+    """SX Function (s, p, h) -> (s', Y): ``samples_per_block`` samples of ``steps_per_sample``
+    unrolled steps each, Y (6 cols x samples_per_block) the samples."""
+    n = 3 * cols * (k + 2)
+    s0 = ca.SX.sym("s", n)
+    p = ca.SX.sym("p", 3)
+    h = ca.SX.sym("h")
+    s, ys = s0, []
+    for _ in range(samples_per_block):
+        for _ in range(steps_per_sample):
+            s = _sc_step_expr(s, p, cols, k)
+        ys.append(_sc_output_expr(s, h, cols, k))
+    return ca.Function(f"sc_block_{cols}_{samples_per_block}x{steps_per_sample}", [s0, p, h], [s, ca.horzcat(*ys)])
+
+
+def _steps_block(cols: int, k: int, steps: int) -> ca.Function:
+    """SX Function (s, p) -> s' of ``steps`` unrolled steps (no output)."""
+    s0 = ca.SX.sym("s", 3 * cols * (k + 2))
+    p = ca.SX.sym("p", 3)
+    s = s0
+    for _ in range(steps):
+        s = _sc_step_expr(s, p, cols, k)
+    return ca.Function(f"sc_steps_{cols}_{steps}", [s0, p], [s])
+
+
+def _rk4_back(cols: int) -> ca.Function:
+    """Classical RK4 step of [R, V] with step -h (the start guess)."""
+    y = ca.SX.sym("y", 6 * cols)
+    p = ca.SX.sym("p", 3)
+    h = ca.SX.sym("h")
+    n3 = 3 * cols
+
+    def f(z):
+        return ca.vertcat(z[n3:], _forces(z[:n3], p, cols))
+
+    k1 = f(y)
+    k2 = f(y - h / 2 * k1)
+    k3 = f(y - h / 2 * k2)
+    k4 = f(y - h * k3)
+    return ca.Function(f"rk4_back_{cols}", [y, p, h], [y - h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)])
+
+
+def _start_sweep(cols: int, k: int) -> ca.Function:
+    """SX Function (R, r0, v0, p, h) -> R': one sweep of the implicit start formula.
+
+    R (3 cols x k): columns r_0, r_{-1}, .., r_{-(k-1)}; p = [h^2 mu, re, j2]."""
+    n3 = 3 * cols
+    R = ca.SX.sym("R", n3, k)
+    r0 = ca.SX.sym("r0", n3)
+    v0 = ca.SX.sym("v0", n3)
+    p = ca.SX.sym("p", 3)
+    h = ca.SX.sym("h")
+    W = [[float(c) for c in row] for row in start_weights(k)]
+    A = [_forces(R[:, i], p, cols) for i in range(k)]
+    cols_new = [r0] + [r0 - j * h * v0 + _tree_sum([W[j][i] * A[i] for i in range(k)]) for j in range(1, k)]
+    return ca.Function(f"sc_start_sweep_{cols}", [R, r0, v0, p, h], [ca.horzcat(*cols_new)])
+
+
+def _start_state(x0, p, h, cols: int, k: int):
+    """MX: the multistep state at t = 0 from x0 = [r, v] per column (module docstring, Start)."""
+    n3 = 3 * cols
+    R0, V0 = _split_rv(x0, cols)
+    ps = ca.vertcat(h * h * p[0], p[1], p[2])
+    back = _rk4_back(cols).mapaccum("rk4_back_chain", k - 1)
+    Y = back(ca.vertcat(R0, V0), ca.repmat(p, 1, k - 1), ca.repmat(h, 1, k - 1))
+    R = ca.horzcat(R0, Y[:n3, :])
+    sweep = _start_sweep(cols, k).fold(START_SWEEPS)
+    n = START_SWEEPS
+    R = sweep(R, ca.repmat(R0, 1, n), ca.repmat(V0, 1, n), ca.repmat(ps, 1, n), ca.repmat(h, 1, n))
+    rr = ca.SX.sym("r", n3)
+    q = ca.SX.sym("p", 3)
+    F = ca.Function(f"forces_{cols}", [rr, q], [_forces(rr, q, cols)]).map(k)
+    A = F(R, ca.repmat(ps, 1, k))
+    return ca.vertcat(R0, R0 - R[:, 1], ca.vec(A)), ps
+
+
+def _largest_divisor(n: int, cap: int) -> int:
+    return max(d for d in range(1, min(n, cap) + 1) if n % d == 0)
+
+
+def build(order: int, cols: int, samples: int, steps_per_sample: int) -> ca.Function:
+    """Uncompiled CasADi Function (x0, p) -> X of the sc<order> scheme (cached per arguments).
+
+    x0 (6 cols): [r, v] of each body stacked; p = [mu, re, j2, span]; X (6 cols x samples):
+    the states at the uniform samples t_j = j span / (samples - 1), column 0 = x0.
+    """
+    if order not in ORDERS:
+        raise ValueError(f"order must be one of {ORDERS}, got {order}")
+    key = (order, cols, samples, steps_per_sample)
+    if key in _FUNCTIONS:
+        return _FUNCTIONS[key]
+    if len(_FUNCTIONS) > 128:
+        _FUNCTIONS.pop(next(iter(_FUNCTIONS)))
+    k = order - 1
+    m = steps_per_sample
+    x0 = ca.MX.sym("x0", 6 * cols)
+    pp = ca.MX.sym("p", 4)
+    h = pp[3] / ((samples - 1) * m)
+    s0, ps = _start_state(x0, pp[:3], h, cols, k)
+    budget = max(1, UNROLL_BUDGET // cols)
+    if m <= budget:
+        u = _largest_divisor(samples - 1, max(1, budget // m))
+        loop = _block(cols, k, u, m).mapaccum("loop", (samples - 1) // u)
+        nb = (samples - 1) // u
+        _, Y = loop(s0, ca.repmat(ps, 1, nb), ca.repmat(h, 1, nb))
+    else:
+        b = _largest_divisor(m, budget)
+        ss = ca.MX.sym("s", s0.shape[0])
+        pm = ca.MX.sym("p", 3)
+        hm = ca.MX.sym("h")
+        inner = _steps_block(cols, k, b).fold(m // b)
+        s1 = inner(ss, ca.repmat(pm, 1, m // b))
+        sample = ca.Function("sc_sample", [ss, pm, hm], [s1, _output_fn(cols, k)(s1, hm)])
+        loop = sample.mapaccum("loop", samples - 1)
+        _, Y = loop(s0, ca.repmat(ps, 1, samples - 1), ca.repmat(h, 1, samples - 1))
+    fn = ca.Function(f"sc{order}_c{cols}_s{samples}_m{m}", [x0, pp], [ca.horzcat(x0, Y)], ["x0", "p"], ["X"])
+    _FUNCTIONS[key] = fn
+    return fn
+
+
+def _output_fn(cols: int, k: int) -> ca.Function:
+    s = ca.SX.sym("s", 3 * cols * (k + 2))
+    h = ca.SX.sym("h")
+    return ca.Function(f"sc_out_{cols}", [s, h], [_sc_output_expr(s, h, cols, k)])
+
+
+# --------------------------------------------------------------------------- evaluation
+class Kernel:
+    """A :func:`build` Function (compiled or not) called through a CasADi ``FunctionBuffer``.
+
+    The buffer reads and writes numpy arrays in place: about 4 us per call, where a plain call
+    costs ~50 us and turning a 12 x 1001 DM into numpy another ~1 ms (measured here).
+    """
+
+    def __init__(self, fn: ca.Function, method: str):
+        self.fn = fn
+        self.method = method
+        self._x0 = np.zeros(fn.nnz_in(0))
+        self._p = np.zeros(fn.nnz_in(1))
+        self._out = np.zeros((fn.size2_out(0), fn.size1_out(0)))  # column-major X -> rows = samples
+        self._buf, self._run = fn.buffer()
+        self._buf.set_arg(0, memoryview(self._x0))
+        self._buf.set_arg(1, memoryview(self._p))
+        self._buf.set_res(0, memoryview(self._out))
+        self._lock = threading.Lock()
+
+    def __call__(self, x0: np.ndarray, p: np.ndarray) -> np.ndarray:
+        """(samples, 6 cols) states for the stacked initial state x0 and p = [mu, re, j2, span]."""
+        with self._lock:
+            self._x0[:] = x0
+            self._p[:] = p
+            self._run()
+            return self._out.copy()
+
+
+_KERNELS: dict = {}
+
+
+def kernel(order: int, cols: int, samples: int, steps_per_sample: int, use_jit: bool | None = None) -> Kernel:
+    """Cached :class:`Kernel`; ``use_jit``: None follows ``FORMOPT_JIT`` (see :mod:`formopt.jit`)."""
+    enabled = jit.jit_enabled() if use_jit is None else bool(use_jit)
+    key = (order, cols, samples, steps_per_sample, enabled)
+    with _LOCK:
+        if key not in _KERNELS:
+            fn = build(order, cols, samples, steps_per_sample)
+            cfn = jit.compiled(fn, enabled=enabled)
+            method = f"sc{order}-compiled" if cfn is not fn else f"sc{order}"
+            _KERNELS[key] = Kernel(cfn, method)
+        return _KERNELS[key]
+
+
+def batch_kernel(order: int, cols: int, samples: int, steps_per_sample: int, n_chunks: int,
+                 use_jit: bool | None = None) -> Kernel:
+    """:func:`kernel` mapped (serially, inside CasADi) over ``n_chunks`` groups of ``cols``
+    bodies; p is shared. x0: (6 cols n_chunks); result (n_chunks samples, 6 cols)."""
+    base = kernel(order, cols, samples, steps_per_sample, use_jit)
+    key = ("map", id(base.fn), n_chunks)
+    with _LOCK:
+        if key not in _KERNELS:
+            if len(_KERNELS) > 64:
+                _KERNELS.pop(next((k for k in _KERNELS if k[0] == "map"), None), None)
+            mapped = base.fn.map(f"{base.fn.name()}_map{n_chunks}", "serial", n_chunks, [1], [])
+            _KERNELS[key] = Kernel(mapped, base.method)
+        return _KERNELS[key]
+
+
+# --------------------------------------------------------------------------- step count
+# Measured steps per orbit for a 1 mm max relative-position error over 5 orbits at formation
+# scale L = 10 km, circular chief (N_REF), and the fitted exponents; see steps_per_orbit.
+N_REF = {8: 80.0, 10: 49.0, 12: 41.0}
+RATE_EXPONENT = 7.0      # measured convergence: error ~ N^-7.4 .. N^-8.6 (sc8 .. sc12)
+ECC_EXPONENT = 1.15      # N ~ phi(e)^1.15, phi = perigee angular rate / mean motion
+SAFETY = 10.0            # target error / SAFETY (the worst measured case is 3x above the fit)
+MIN_STEPS = 24.0         # per orbit, times phi(e)^ECC_EXPONENT (stability, start window)
+
+
+def perigee_rate_factor(e: float) -> float:
+    """phi(e) = f'(perigee) / n = sqrt((1 + e) / (1 - e)^3)."""
+    return math.sqrt((1.0 + e) / (1.0 - e) ** 3)
+
+
+def time_factor(orbits: float) -> float:
+    """Growth of the error with the span: K/5 below 5 orbits, (K/5)^2 above (measured: the
+    circular case grows ~K, the e = 0.3 case ~K^1.7)."""
+    k = orbits / 5.0
+    return k if k < 1.0 else k * k
+
+
+def formation_scale(chief: Chief, X0_lvlh: np.ndarray, orbits: float, rate: str = "exact", eci=None) -> float:
+    """Largest relative excursion to expect (km): |rho_0| + |rho_0'| / n + 3 pi K |delta a|.
+
+    The truncation error in the relative state scales with the separation; a semi-major-axis
+    difference delta a (vis-viva, deputy vs chief) adds an along-track drift of ~3 pi delta a
+    per orbit (HCW), so drifting deputies get more steps than bounded ones. ``eci``: the
+    deputies' ECI (r, v) if already known.
+    """
+    X = np.atleast_2d(X0_lvlh)
+    rd, vd = eci if eci is not None else _lvlh_to_eci_one_chief(chief, X, rate)
+    _, _, a, n, _, _ = _chief_frame(chief, rate)
+    a_d = 1.0 / (2.0 / np.sqrt(np.einsum("ij,ij->i", rd, rd)) - np.einsum("ij,ij->i", vd, vd) / chief.body.mu)
+    scale = (np.sqrt(np.einsum("ij,ij->i", X[:, :3], X[:, :3])) + np.sqrt(np.einsum("ij,ij->i", X[:, 3:], X[:, 3:])) / n
+             + 3.0 * np.pi * orbits * np.abs(a_d - a))
+    return float(np.max(scale))
+
+
+def steps_per_orbit(e: float, orbits: float, scale_km: float, tol_km: float, order: int = DEFAULT_ORDER) -> int:
+    """Uniform steps per chief orbit for a max relative-position error ``tol_km`` (km).
+
+    N = N_ref(p) * phi(e)^1.15 * (SAFETY * L * time_factor(K) * 1e-6 km / (10 km * tol))^(1/7),
+    L = :func:`formation_scale`, at least MIN_STEPS * phi(e)^1.15. Fitted to this table of
+    max LVLH relative-position errors over 5 orbits (mm) against heyoka at tol 1e-15, chief and
+    deputy 1 of Ginn Example 1 (L = 21.6 km), that deputy state about an e = 0.3, a = 10000 km
+    chief starting at perigee (drifts, L = 444 km), and problems/heo_pair.yaml (e = 0.8,
+    L = 36.4 km); the floor is ~1e-3 mm (round-off):
+
+    ======  =====  ======  ======  =====  ======  ======  ======  =======
+    case    N/orb  sc8     sc10    sc12   N/orb   sc8     sc10    sc12
+    ======  =====  ======  ======  =====  ======  ======  ======  =======
+    e=0     40     347     9.7     3.8    80      2.2     0.041   0.0011
+    e=0     60     19.7    0.50    0.003  120     0.095   0.0017  0.0013
+    e=0.3   100    368     1020    334    150     122     4.3     4.0
+    e=0.3   250    3.5     0.097   0.0045
+    e=0.8   400    7780    944     4950   800     353     25      1.2
+    e=0.8   1600   1.2     0.20    0.043
+    ======  =====  ======  ======  =====  ======  ======  ======  =======
+
+    Normalised to L = 10 km, 1 mm needs (sc10) 49, 106 and 1057 steps per orbit at
+    phi = 1, 1.95 and 15: N ~ phi^1.15 within 3 %. A further case (tests: a = 10000 km,
+    e = 0.3, epoch 29 deg past perigee, L = 40 km) gave 1.49 mm at 142 steps per orbit where
+    the fit predicts 0.5 mm: SAFETY = 10 covers that spread (x 1.26 steps, error ~ N^-7).
+    """
+    if tol_km <= 0:
+        raise ValueError(f"tol_km must be > 0, got {tol_km}")
+    if order not in N_REF:
+        raise ValueError(f"order must be one of {tuple(N_REF)}, got {order}")
+    grow = perigee_rate_factor(e) ** ECC_EXPONENT
+    ratio = SAFETY * max(scale_km, 1e-3) * time_factor(orbits) * 1e-6 / (10.0 * tol_km)
+    n = N_REF[order] * grow * ratio ** (1.0 / RATE_EXPONENT)
+    return int(math.ceil(max(n, MIN_STEPS * grow)))
+
+
+def steps_per_sample(chief: Chief, X0_lvlh, orbits: float, samples: int, tol_km: float,
+                     order: int = DEFAULT_ORDER, rate: str = "exact", eci=None, cols: int = 2) -> int:
+    """Smallest m such that (samples - 1) m uniform steps meet :func:`steps_per_orbit`; above
+    the unrolled block length b = UNROLL_BUDGET // cols, m is rounded up to a multiple of b
+    (more steps, never fewer, so the generated loop runs whole blocks)."""
+    e = _chief_frame(chief, rate)[4]
+    n_orb = steps_per_orbit(e, orbits, formation_scale(chief, X0_lvlh, orbits, rate, eci), tol_km, order)
+    m = max(1, int(math.ceil(n_orb * orbits / (samples - 1))))
+    b = max(1, UNROLL_BUDGET // cols)
+    return m if m <= b else b * int(math.ceil(m / b))
+
+
+# --------------------------------------------------------------------------- frames
+_FRAMES: dict = {}
+
+
+def _chief_frame(chief: Chief, rate: str):
+    """(C, omega, a, n, e, period) of a chief, cached by its state, body and frame rate."""
+    key = (chief.r.tobytes(), chief.v.tobytes(), chief.body, rate)
+    fr = _FRAMES.get(key)
+    if fr is None:
+        if len(_FRAMES) > 256:
+            _FRAMES.clear()
+        fr = (lvlh_dcm(chief.r, chief.v), lvlh_rate(chief.r, chief.v, chief.body, rate),
+              chief.a, chief.n, chief.e, chief.period)
+        _FRAMES[key] = fr
+    return fr
+
+
+def _lvlh_to_eci_one_chief(chief: Chief, X: np.ndarray, rate: str) -> tuple[np.ndarray, np.ndarray]:
+    """Vectorised :func:`formopt.frames.lvlh_to_eci` for many deputies about one chief state:
+    r_d = r_c + C^T rho, v_d = v_c + C^T (rho' + omega x rho) (Ginn Eq. 3.32 inverted)."""
+    C, w, *_ = _chief_frame(chief, rate)
+    rho = X[:, :3]
+    wxr = np.stack([w[1] * rho[:, 2] - w[2] * rho[:, 1], w[2] * rho[:, 0] - w[0] * rho[:, 2],
+                    w[0] * rho[:, 1] - w[1] * rho[:, 0]], axis=1)
+    return chief.r + rho @ C, chief.v + (X[:, 3:] + wxr) @ C
+
+
+# --------------------------------------------------------------------------- public API
+def _check(chief: Chief, orbits: float, samples: int, rate: str, tol_km: float, order: int) -> None:
+    if not isinstance(chief, Chief):
+        raise ValueError(f"chief must be a formopt.elements.Chief, got {type(chief).__name__}")
+    if not (np.isfinite(orbits) and orbits > 0):
+        raise ValueError(f"orbits must be a finite number > 0, got {orbits}")
+    if int(samples) != samples or samples < 2:
+        raise ValueError(f"samples must be an integer >= 2, got {samples}")
+    if rate not in RATES:
+        raise ValueError(f"rate must be one of {RATES}, got {rate!r}")
+    if not (np.isfinite(tol_km) and tol_km > 0):
+        raise ValueError(f"tol_km must be a finite number > 0, got {tol_km}")
+    if order not in ORDERS:
+        raise ValueError(f"order must be one of {ORDERS}, got {order}")
+
+
+def _params(chief: Chief, orbits: float) -> np.ndarray:
+    b = chief.body
+    return np.array([b.mu, b.re, b.j2, orbits * _chief_frame(chief, "exact")[5]])
+
+
+def propagate_truth(chief: Chief, x0_lvlh, orbits: float = 5.0, samples: int = 1001, rate: str = "exact",
+                    tol_km: float = 1e-6, order: int = DEFAULT_ORDER, use_jit: bool | None = None,
+                    steps: int | None = None) -> Trajectory:
+    """Truth-model (two-body + J2) trajectory of one deputy, chief and deputy in one system.
+
+    x0_lvlh: deputy LVLH state at epoch [x, y, z, vx, vy, vz] (km, km/s); ``orbits`` chief
+    periods sampled at ``samples`` uniform times (t = 0 included); ``rate``: LVLH frame rate
+    ("exact" or "ginn", :mod:`formopt.frames`); ``tol_km``: target max relative-position error,
+    from which the step count follows (:func:`steps_per_sample`); ``steps``: steps per sample
+    interval, overriding the target; ``use_jit``: False forces the uncompiled Function.
+    Same :class:`formopt.propagate.Trajectory` as :func:`formopt.propagate.propagate`.
+    """
+    x0 = np.asarray(x0_lvlh, float)
+    if x0.shape != (6,):
+        raise ValueError(f"x0_lvlh must have 6 components, got shape {x0.shape}")
+    if not np.all(np.isfinite(x0)):
+        raise ValueError("x0_lvlh must be finite")
+    _check(chief, orbits, samples, rate, tol_km, order)
+    samples = int(samples)
+    rd, vd = _lvlh_to_eci_one_chief(chief, x0[None, :], rate)
+    m = int(steps) if steps is not None else steps_per_sample(chief, x0, orbits, samples, tol_km, order, rate, (rd, vd))
+    if m < 1:
+        raise ValueError(f"steps must be >= 1, got {steps}")
+    X0 = np.concatenate([chief.r, chief.v, rd[0], vd[0]])
+    kern = kernel(order, 2, samples, m, use_jit)
+    X = kern(X0, _params(chief, orbits))
+    lvlh = eci_to_lvlh_batch(X[:, :6], X[:, 6:], chief.body, rate)
+    period = _chief_frame(chief, rate)[5]
+    t = np.linspace(0.0, orbits * period, samples)
+    return Trajectory(model="truth", t=t, lvlh=lvlh, state=X, period=period, frame_rate=rate,
+                      method=kern.method, eci_chief=X[:, :6], eci_deputy=X[:, 6:])
+
+
+@dataclass
+class Batch:
+    """Many deputies about one chief: t (S,) s; lvlh (N, S, 6); eci_chief (S, 6); method."""
+
+    t: np.ndarray
+    lvlh: np.ndarray
+    eci_chief: np.ndarray
+    eci_deputies: np.ndarray
+    method: str
+    steps_per_sample: int
+
+
+def propagate_batch_grid(chief: Chief, X0_lvlh, orbits: float, samples: int = 2, rate: str = "exact",
+                         tol_km: float = 1e-6, order: int = DEFAULT_ORDER, use_jit: bool | None = None,
+                         steps: int | None = None) -> Batch:
+    """Deputies X0_lvlh (N, 6) about one chief, sampled at ``samples`` uniform times.
+
+    The chief and the deputies run through one compiled kernel of BATCH_COLUMNS bodies side by
+    side with the same step sequence (the chief once), so every deputy's relative state is the
+    one the stacked chief + deputy system gives (:func:`propagate_truth` with the same steps).
+    """
+    X = np.asarray(X0_lvlh, float)
+    if X.ndim != 2 or X.shape[1] != 6 or X.shape[0] < 1:
+        raise ValueError(f"X0_lvlh must have shape (N, 6) with N >= 1, got {X.shape}")
+    if not np.all(np.isfinite(X)):
+        raise ValueError("X0_lvlh must be finite")
+    _check(chief, orbits, samples, rate, tol_km, order)
+    samples = int(samples)
+    rd, vd = _lvlh_to_eci_one_chief(chief, X, rate)
+    m = int(steps) if steps is not None else steps_per_sample(chief, X, orbits, samples, tol_km, order, rate, (rd, vd),
+                                                                        BATCH_COLUMNS)
+    if m < 1:
+        raise ValueError(f"steps must be >= 1, got {steps}")
+    bodies = np.vstack([np.concatenate([chief.r, chief.v])[None, :], np.hstack([rd, vd])])
+    c = BATCH_COLUMNS
+    n_pad = -len(bodies) % c
+    bodies = np.vstack([bodies, np.repeat(bodies[-1:], n_pad, axis=0)])
+    n_chunks = len(bodies) // c
+    kern = batch_kernel(order, c, samples, m, n_chunks, use_jit)
+    Y = kern(bodies.ravel(), _params(chief, orbits))  # (n_chunks samples, 6 c)
+    out = Y.reshape(n_chunks, samples, c, 6).transpose(0, 2, 1, 3).reshape(n_chunks * c, samples, 6)
+    out = out[:len(X) + 1]
+    Xc, Xd = out[0], out[1:]
+    N = len(X)
+    lvlh = eci_to_lvlh_batch(np.tile(Xc, (N, 1)), Xd.reshape(N * samples, 6), chief.body, rate).reshape(N, samples, 6)
+    t = np.linspace(0.0, orbits * chief.period, samples)
+    return Batch(t=t, lvlh=lvlh, eci_chief=Xc, eci_deputies=Xd, method=kern.method, steps_per_sample=m)
+
+
+def propagate_batch(chief: Chief, X0_lvlh, orbits: float, rate: str = "exact", tol_km: float = 1e-6,
+                    order: int = DEFAULT_ORDER, use_jit: bool | None = None, steps: int | None = None) -> np.ndarray:
+    """Final LVLH states (N, 6) of deputies X0_lvlh (N, 6) after ``orbits`` chief periods."""
+    return propagate_batch_grid(chief, X0_lvlh, orbits, 2, rate, tol_km, order, use_jit, steps).lvlh[:, -1, :]
