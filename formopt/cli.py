@@ -427,8 +427,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--model", help=f"one of {', '.join(MODEL_NAMES)} (default: the problem's propagate.model)")
     p.add_argument("--orbits", type=float, help="span in chief orbits (default: propagate.orbits)")
     p.add_argument("--samples", type=int, help="samples per chief orbit (default: propagate.samples)")
-    p.add_argument("--method", choices=["auto", "integrate", "analytic"], default="integrate",
-                   help="integrate (cvodes) or the closed form where the model has one")
+    p.add_argument("--method", choices=["auto", "integrate", "analytic", "fast"], default="integrate",
+                   help="integrate (cvodes), the closed form where the model has one, or fast (truth: compiled "
+                        "Stoermer-Cowell, formopt.fastprop)")
     p.add_argument("--reference", help="a second model: report the per-axis max error against it")
     p.set_defaults(func=cmd_propagate)
 

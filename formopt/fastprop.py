@@ -80,6 +80,7 @@ from .frames import RATES, eci_to_lvlh_batch, lvlh_dcm, lvlh_rate
 from .propagate import Trajectory
 
 DEFAULT_ORDER = 10
+DEFAULT_TOL_KM = 1e-6   # target max relative-position error (km): 1 mm
 ORDERS = (8, 10, 12)
 START_SWEEPS = 4
 UNROLL_BUDGET = 10  # steps x columns unrolled per loop iteration of the generated code
@@ -526,7 +527,7 @@ def _params(chief: Chief, orbits: float) -> np.ndarray:
 
 
 def propagate_truth(chief: Chief, x0_lvlh, orbits: float = 5.0, samples: int = 1001, rate: str = "exact",
-                    tol_km: float = 1e-6, order: int = DEFAULT_ORDER, use_jit: bool | None = None,
+                    tol_km: float = DEFAULT_TOL_KM, order: int = DEFAULT_ORDER, use_jit: bool | None = None,
                     steps: int | None = None) -> Trajectory:
     """Truth-model (two-body + J2) trajectory of one deputy, chief and deputy in one system.
 
@@ -571,7 +572,7 @@ class Batch:
 
 
 def propagate_batch_grid(chief: Chief, X0_lvlh, orbits: float, samples: int = 2, rate: str = "exact",
-                         tol_km: float = 1e-6, order: int = DEFAULT_ORDER, use_jit: bool | None = None,
+                         tol_km: float = DEFAULT_TOL_KM, order: int = DEFAULT_ORDER, use_jit: bool | None = None,
                          steps: int | None = None) -> Batch:
     """Deputies X0_lvlh (N, 6) about one chief, sampled at ``samples`` uniform times.
 
@@ -607,7 +608,7 @@ def propagate_batch_grid(chief: Chief, X0_lvlh, orbits: float, samples: int = 2,
     return Batch(t=t, lvlh=lvlh, eci_chief=Xc, eci_deputies=Xd, method=kern.method, steps_per_sample=m)
 
 
-def propagate_batch(chief: Chief, X0_lvlh, orbits: float, rate: str = "exact", tol_km: float = 1e-6,
+def propagate_batch(chief: Chief, X0_lvlh, orbits: float, rate: str = "exact", tol_km: float = DEFAULT_TOL_KM,
                     order: int = DEFAULT_ORDER, use_jit: bool | None = None, steps: int | None = None) -> np.ndarray:
     """Final LVLH states (N, 6) of deputies X0_lvlh (N, 6) after ``orbits`` chief periods."""
     return propagate_batch_grid(chief, X0_lvlh, orbits, 2, rate, tol_km, order, use_jit, steps).lvlh[:, -1, :]

@@ -92,32 +92,48 @@ def lvlh_to_eci(rc, vc, x_lvlh, body: Body | None = None, rate: str = "exact") -
     return rd, vd
 
 
+def _cross_cols(a, b):
+    """Cross product of component tuples (each entry an (N,) array): plain arithmetic, no np.cross."""
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
 def eci_to_lvlh_batch(Xc: np.ndarray, Xd: np.ndarray, body: Body | None = None, rate: str = "exact") -> np.ndarray:
-    """Vectorised :func:`eci_to_lvlh` over rows of (N, 6) chief and deputy ECI states."""
-    Xc = np.atleast_2d(Xc)
-    Xd = np.atleast_2d(Xd)
-    rc, vc = Xc[:, :3], Xc[:, 3:]
-    xh = rc / np.linalg.norm(rc, axis=1, keepdims=True)
-    hv = np.cross(rc, vc)
-    h = np.linalg.norm(hv, axis=1, keepdims=True)
-    zh = hv / h
-    yh = np.cross(zh, xh)
-    C = np.stack([xh, yh, zh], axis=1)  # (N, 3, 3)
-    rn = np.linalg.norm(rc, axis=1)
-    w = np.zeros_like(rc)
-    w[:, 2] = h[:, 0] / rn**2
-    if rate == "exact" and body is not None and body.j2 != 0.0:
-        rn2 = rn**2
-        k = -1.5 * body.mu * body.j2 * body.re**2 / rn**5
-        z2 = 5.0 * rc[:, 2] ** 2 / rn2
-        aj2 = k[:, None] * np.stack([rc[:, 0] * (1 - z2), rc[:, 1] * (1 - z2), rc[:, 2] * (3 - z2)], axis=1)
-        a_h = np.einsum("ij,ij->i", aj2, zh)
-        w[:, 0] = rn * a_h / h[:, 0]
-    elif rate not in RATES:
+    """Vectorised :func:`eci_to_lvlh` over rows of (N, 6) chief and deputy ECI states.
+
+    Written component by component ((N,) arrays, no np.cross / einsum): 1001 rows cost ~0.1 ms
+    instead of ~0.55 ms, which matters beside the 0.26 ms compiled propagation (notes/performance.md)."""
+    if rate not in RATES:
         raise ValueError(f"rate must be one of {RATES}, got {rate!r}")
-    rho = np.einsum("nij,nj->ni", C, Xd[:, :3] - rc)
-    vel = np.einsum("nij,nj->ni", C, Xd[:, 3:] - vc) - np.cross(w, rho)
-    return np.hstack([rho, vel])
+    Xc = np.atleast_2d(np.asarray(Xc, float))
+    Xd = np.atleast_2d(np.asarray(Xd, float))
+    rc = (Xc[:, 0], Xc[:, 1], Xc[:, 2])
+    vc = (Xc[:, 3], Xc[:, 4], Xc[:, 5])
+    rn2 = rc[0] * rc[0] + rc[1] * rc[1] + rc[2] * rc[2]
+    rn = np.sqrt(rn2)
+    xh = (rc[0] / rn, rc[1] / rn, rc[2] / rn)
+    hv = _cross_cols(rc, vc)
+    h = np.sqrt(hv[0] * hv[0] + hv[1] * hv[1] + hv[2] * hv[2])
+    zh = (hv[0] / h, hv[1] / h, hv[2] / h)
+    yh = _cross_cols(zh, xh)
+    wz = h / rn2
+    wx = np.zeros_like(rn)
+    if rate == "exact" and body is not None and body.j2 != 0.0:
+        k = -1.5 * body.mu * body.j2 * body.re**2 / (rn2 * rn2 * rn)
+        z2 = 5.0 * rc[2] * rc[2] / rn2
+        a_h = k * ((1 - z2) * (rc[0] * zh[0] + rc[1] * zh[1]) + (3 - z2) * rc[2] * zh[2])
+        wx = rn * a_h / h
+    dr = (Xd[:, 0] - rc[0], Xd[:, 1] - rc[1], Xd[:, 2] - rc[2])
+    dv = (Xd[:, 3] - vc[0], Xd[:, 4] - vc[1], Xd[:, 5] - vc[2])
+    out = np.empty((Xc.shape[0], 6))
+    for j, ax in enumerate((xh, yh, zh)):
+        out[:, j] = ax[0] * dr[0] + ax[1] * dr[1] + ax[2] * dr[2]
+        out[:, 3 + j] = ax[0] * dv[0] + ax[1] * dv[1] + ax[2] * dv[2]
+    # rotating-frame velocity: v_rel - w x rho with w = (wx, 0, wz) in LVLH
+    x, y, z = out[:, 0].copy(), out[:, 1].copy(), out[:, 2].copy()
+    out[:, 3] -= -wz * y
+    out[:, 4] -= wz * x - wx * z
+    out[:, 5] -= wx * y
+    return out
 
 
 # --------------------------------------------------------------------------- Tschauner-Hempel scaling

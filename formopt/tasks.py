@@ -18,10 +18,11 @@ from .constants import ConfigError
 from .metrics import max_axis_error
 from .models import MODEL_NAMES, get_model
 from .problem import Problem
-from .propagate import propagate
+from .propagate import Trajectory, propagate
 from .verify import th_nominal_drift, trajectory_metrics
 
 TASKS = ("propagate", "correct", "solve", "compare")
+PROPAGATE_METHODS = ("auto", "integrate", "analytic", "fast")
 CORRECT_METHODS = ("hcw", "vaddi", "ss", "ss2", "th", "sengupta", "energy")
 METRIC_KEYS = ("along_track_drift_m_per_orbit", "along_track_drift_m_per_orbit_at_periods", "drift_index_km",
                "drift_index_pct", "sma_difference_m", "drift_index_th_nominal_km", "drift_index_th_nominal_pct")
@@ -35,25 +36,43 @@ def model_for(problem: Problem, name: str):
 
 
 # --------------------------------------------------------------------------- propagate
+def deputy_metrics(tr, problem: Problem, d) -> dict:
+    """The propagate task's metrics of one deputy's trajectory (drift, drift index, final state;
+    with a th_geometry deputy also the drift index against its TH nominal)."""
+    metrics = trajectory_metrics(tr, problem.chief)
+    if d.th_params is not None:
+        metrics.update(th_nominal_drift(tr, problem.chief, d.rho0_km, d.th_params))
+    return metrics
+
+
 def run_propagate(problem: Problem, model_name: str, orbits: float, samples: int, method: str = "auto",
                   reference: Optional[str] = None, progress: Optional[Callable] = None) -> dict:
     """Propagate every deputy; with ``reference`` (a model name) also the per-axis max error of
     ``model`` against ``reference`` at the same instants (e.g. --model truth --reference hcw:
-    the thesis' "model errors from truth" figures)."""
+    the thesis' "model errors from truth" figures). ``method``: auto | integrate | analytic
+    (:func:`formopt.propagate.propagate`) or fast (truth only: the compiled Stoermer-Cowell
+    propagator of :mod:`formopt.fastprop`, ~1 mm relative accuracy target, 10-30x faster)."""
     if orbits <= 0:
         raise ConfigError(f"--orbits: expected > 0, got {orbits}")
     if samples < 4:
         raise ConfigError(f"--samples: expected an integer >= 4, got {samples}")
+    if method not in PROPAGATE_METHODS:
+        raise ConfigError(f"--method: expected one of {', '.join(PROPAGATE_METHODS)}, got {method!r}")
     model = model_for(problem, model_name)
+    if method == "fast" and model.name != "truth":
+        raise ConfigError(f"--method fast: only for the truth model, not {model.name!r}")
     ref_model = model_for(problem, reference) if reference else None
     deps = []
     for k, d in enumerate(problem.deputies):
         if progress:
             progress(f"propagating {d.name} in {model.name} ({k + 1}/{len(problem.deputies)})")
-        tr = propagate(model, problem.chief, d.lvlh, orbits, samples, method=method)
-        metrics = trajectory_metrics(tr, problem.chief)
-        if d.th_params is not None:
-            metrics.update(th_nominal_drift(tr, problem.chief, d.rho0_km, d.th_params))
+        if method == "fast":
+            from .fastprop import propagate_truth
+
+            tr = propagate_truth(problem.chief, d.lvlh, orbits, int(round(orbits * samples)) + 1, rate=problem.frame_rate)
+        else:
+            tr = propagate(model, problem.chief, d.lvlh, orbits, samples, method=method)
+        metrics = deputy_metrics(tr, problem, d)
         entry = {"name": d.name, "traj": tr, "metrics": metrics, "reference_traj": None}
         if ref_model is not None:
             rt = propagate(ref_model, problem.chief, d.lvlh, t_s=tr.t, method="auto")
@@ -63,6 +82,41 @@ def run_propagate(problem: Problem, model_name: str, orbits: float, samples: int
         deps.append(entry)
     return {"problem": problem.name, "model": model.name, "model_description": model.describe(),
             "orbits": orbits, "samples_per_orbit": samples, "deputies": deps}
+
+
+def run_propagate_batch(problems: list[Problem], orbits: float, samples: int) -> list[dict]:
+    """The fast truth propagation of every deputy of several problems that share one chief,
+    body and frame rate (a Monte Carlo over deputy states), in ONE vectorized call
+    (:func:`formopt.fastprop.propagate_batch_grid`: the chief integrated once, every deputy with
+    the same steps); returns the propagate task's document of each problem."""
+    from .fastprop import DEFAULT_TOL_KM, propagate_batch_grid, steps_per_sample
+
+    p0 = problems[0]
+    for p in problems[1:]:
+        if (p.frame_rate != p0.frame_rate or p.body != p0.body or not np.array_equal(p.chief.r, p0.chief.r)
+                or not np.array_equal(p.chief.v, p0.chief.v)):
+            raise ValueError("run_propagate_batch: the problems must share the chief, body and frame rate")
+    X0 = np.array([d.lvlh for p in problems for d in p.deputies])
+    n_samples = int(round(orbits * samples)) + 1
+    # each deputy keeps the step count its own propagate_truth call would use, so a case's numbers
+    # do not depend on which cases share its batch (resumed sweeps, other batch sizes)
+    m = [steps_per_sample(p0.chief, X0[k:k + 1], orbits, n_samples, DEFAULT_TOL_KM, rate=p0.frame_rate) for k in range(len(X0))]
+    trajs: dict = {}
+    for mk in sorted(set(m)):
+        idx = [k for k in range(len(X0)) if m[k] == mk]
+        b = propagate_batch_grid(p0.chief, X0[idx], orbits, n_samples, rate=p0.frame_rate, steps=mk)
+        for j, k in enumerate(idx):
+            trajs[k] = Trajectory(model="truth", t=b.t, lvlh=b.lvlh[j], state=np.hstack([b.eci_chief, b.eci_deputies[j]]),
+                                  period=p0.chief.period, frame_rate=p0.frame_rate, method=b.method,
+                                  eci_chief=b.eci_chief, eci_deputy=b.eci_deputies[j])
+    docs, k = [], 0
+    for p in problems:
+        deps = []
+        for d in p.deputies:
+            deps.append({"name": d.name, "metrics": deputy_metrics(trajs[k], p, d)})
+            k += 1
+        docs.append({"problem": p.name, "model": "truth", "orbits": orbits, "deputies": deps})
+    return docs
 
 
 # --------------------------------------------------------------------------- correct

@@ -58,7 +58,13 @@ def trajectory_metrics(traj: Trajectory, chief: Chief, size_km: Optional[float] 
             "drift_index_reference": reference_name,
             "relative_orbit_size_km": size,
         })
-    out.update(epoch_mismatch(chief, traj.lvlh[0], traj.frame_rate if traj.frame_rate in ("exact", "ginn") else "exact"))
+    if traj.eci_chief is not None:  # the propagated initial ECI states: same numbers, no frame change
+        mu = chief.body.mu
+        Xc0, Xd0 = traj.eci_chief[:1], traj.eci_deputy[:1]
+        out.update({"sma_difference_m": float(sma_difference(Xc0, Xd0, mu)[0] * 1e3),
+                    "energy_mismatch_km2_s2": float(energy_mismatch(Xc0, Xd0, mu)[0])})
+    else:
+        out.update(epoch_mismatch(chief, traj.lvlh[0], traj.frame_rate if traj.frame_rate in ("exact", "ginn") else "exact"))
     if traj.eci_chief is not None:
         da = sma_difference(traj.eci_chief, traj.eci_deputy, chief.body.mu) * 1e3
         out["sma_difference_m_range"] = [float(da.min()), float(da.max())]

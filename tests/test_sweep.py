@@ -370,3 +370,42 @@ def test_solve_sweep_builds_the_nlp_once_per_worker(tmp_path):
         assert abs(float(r["truth_drift_m_per_orbit"])) < 0.01 < abs(float(r["hcw_drift_m_per_orbit"]))
     # the J2 drift of the HCW ICs depends on inclination, and so does the insertion change
     assert float(rows[0]["hcw_drift_m_per_orbit"]) != pytest.approx(float(rows[1]["hcw_drift_m_per_orbit"]), rel=0.05)
+
+
+MC_PROP = {
+    "name": "mc_prop",
+    "base": str(ROOT / "problems" / "ginn_example1.yaml"),
+    "set": {"deputies": [{"name": "d1", "lvlh": {"r_km": [0.0, 1.0, 0.0], "v_kms": [0.0, 0.0, 0.0]}}]},
+    "monte_carlo": {"n": 30, "seed": 3, "perturb": {"deputies[0].lvlh.v_kms[0]": {"normal": 1e-5},
+                                                    "deputies[0].lvlh.v_kms[1]": {"normal": 1e-5}}},
+    "task": "propagate",
+    "options": {"method": "fast", "orbits": 3, "samples": 40},
+    "metrics": {"drift_m_per_orbit": "deputies[0].metrics.along_track_drift_m_per_orbit",
+                "x_final_km": "deputies[0].metrics.final_lvlh[0]", "y_final_km": "deputies[0].metrics.final_lvlh[1]"},
+}
+
+
+def test_monte_carlo_propagation_is_batched_and_exact(tmp_path, monkeypatch):
+    """method fast: the cases of one chief go to the vectorized batch propagator in chunks; the
+    numbers equal one-by-one fast propagations exactly (same steps per deputy) and cvodes to < 1 mm."""
+    from formopt.sweep import runner
+
+    spec = sweep_from_mapping(copy.deepcopy(MC_PROP))
+    units = runner.submission_units(spec, spec.cases(), None)
+    assert len(units) == 1 and len(units[0]["batch"]) == 30
+    monkeypatch.setattr(runner, "BATCH_SIZE", 8)
+    assert [len(u["batch"]) for u in runner.submission_units(spec, spec.cases(), None)] == [8, 8, 8, 6]
+    run_sweep(spec, tmp_path / "b", workers=2, quiet=True, plots=False)
+    monkeypatch.setattr(runner, "BATCH_SIZE", 1)
+    run_sweep(spec, tmp_path / "s", workers=2, quiet=True, plots=False)
+    b, s = strip_timing(rows_of(tmp_path / "b" / "cases.csv")), strip_timing(rows_of(tmp_path / "s" / "cases.csv"))
+    assert b == s and all(r["status"] == "ok" for r in b)
+    d = copy.deepcopy(MC_PROP)
+    d["options"] = dict(d["options"], method="integrate")
+    run_sweep(sweep_from_mapping(d), tmp_path / "c", workers=2, quiet=True, plots=False)
+    c = rows_of(tmp_path / "c" / "cases.csv")
+    for rb, rc in zip(b, c):
+        assert abs(float(rb["x_final_km"]) - float(rc["x_final_km"])) < 1e-6
+        assert abs(float(rb["y_final_km"]) - float(rc["y_final_km"])) < 1e-6
+    # real spread: the along-track drift follows the random velocity errors (tens of m/orbit)
+    assert np.std([float(r["drift_m_per_orbit"]) for r in b]) > 10.0

@@ -56,6 +56,7 @@ class LocalPool:
         self.queue: deque = deque()
         self.slots: list[dict] = []          # {proc, conn, inflight: deque of payloads, first = running}
         self.deaths = 0
+        self.results = 0                     # results returned by workers that have since died
         for _ in range(self.n):
             self.slots.append(self._start())
 
@@ -68,7 +69,7 @@ class LocalPool:
         proc = self.ctx.Process(target=_worker_main, args=(child,), daemon=True)
         proc.start()
         child.close()
-        return {"proc": proc, "conn": parent, "inflight": deque()}
+        return {"proc": proc, "conn": parent, "inflight": deque(), "done": 0}
 
     @property
     def running(self) -> int:
@@ -79,10 +80,13 @@ class LocalPool:
 
     def _dispatch(self) -> None:
         for s in self.slots:
-            while len(s["inflight"]) < DEPTH and self.queue:
+            while len(s["inflight"]) < DEPTH and self.queue and s["proc"].is_alive():
                 payload = self.queue.popleft()
                 s["inflight"].append(payload)
-                s["conn"].send(payload)
+                try:
+                    s["conn"].send(payload)
+                except OSError:  # the worker is gone: its sentinel reports it on the next wait
+                    break
 
     def next_result(self, timeout: float = 0.5):
         self._dispatch()
@@ -97,6 +101,7 @@ class LocalPool:
                 except (EOFError, OSError):
                     rec = None
                 if rec is not None:
+                    s["done"] += 1
                     return s["inflight"].popleft(), rec
             if s["conn"] in ready or s["proc"].sentinel in ready:
                 if not s["proc"].is_alive():
@@ -106,11 +111,15 @@ class LocalPool:
     def _replace(self, s: dict):
         s["proc"].join(1.0)
         code = s["proc"].exitcode
+        how = f"killed by signal {-code}" if code is not None and code < 0 else f"exit code {code}"
+        self.deaths += 1
+        self.results += s["done"]
+        if s["done"] == 0 and self.results == 0 and self.deaths >= 3 * self.n:
+            raise RuntimeError(f"sweep workers exit before running any case ({how}); in a script, start the sweep "
+                               "under `if __name__ == '__main__':` (processes are spawned)")
         payload = s["inflight"].popleft()
         self.queue.extendleft(reversed(s["inflight"]))   # not started: back to the queue, no attempt spent
         s["inflight"].clear()
-        how = f"killed by signal {-code}" if code is not None and code < 0 else f"exit code {code}"
-        self.deaths += 1
         try:
             s["conn"].close()
         except OSError:

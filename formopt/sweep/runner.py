@@ -32,6 +32,7 @@ from ..io import to_json, write_file_atomic
 from .executors import make_executor
 from .spec import SweepError, SweepSpec
 
+BATCH_SIZE = 250    # Monte Carlo propagate cases per vectorized batch (task propagate, method fast)
 TAIL = ["status", "error", "attempts", "retried_after", "wall_s", "builds", "worker"]
 TIMING_COLUMNS = ("wall_s", "builds", "worker")   # differ between runs of the same sweep
 MAX_ATTEMPTS = 2
@@ -207,22 +208,22 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, workers: Optional[int] = Non
     n_run = 0
     try:
         base_source = str(spec.base_source) if spec.base_source else None
-        for c in todo:
-            ex.submit(_payload(spec, c, base_source, 1))
+        for unit in submission_units(spec, todo, base_source):
+            ex.submit(unit)
         while ex is not None and ex.running:
             got = ex.next_result(0.5)
             if got is None:
                 continue
-            payload, rec = got
-            case = by_key[payload["key"]]
-            attempt = payload.get("attempt", 1)
-            if rec["status"] in ("error", "invalid") and attempt < MAX_ATTEMPTS:
-                first_err[case.key] = rec.get("error", "")
-                ex.submit(_payload(spec, case, base_source, attempt + 1))
-                continue
-            journal.append(_row(cols, case, rec, attempt, first_err.get(case.key, "")))
-            n_run += 1
-            bar.update(rec["status"] == "ok")
+            for payload, rec in _unpack(*got):
+                case = by_key[payload["key"]]
+                attempt = payload.get("attempt", 1)
+                if rec["status"] in ("error", "invalid") and attempt < MAX_ATTEMPTS:
+                    first_err[case.key] = rec.get("error", "")
+                    ex.submit(_payload(spec, case, base_source, attempt + 1))   # retried on its own
+                    continue
+                journal.append(_row(cols, case, rec, attempt, first_err.get(case.key, "")))
+                n_run += 1
+                bar.update(rec["status"] == "ok")
     except KeyboardInterrupt:
         interrupted = True
     finally:
@@ -247,6 +248,43 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, workers: Optional[int] = Non
     summary["figures"] = [p.name for p in figures]
     write_file_atomic(out / "summary.json", to_json(summary))
     return summary
+
+
+def _batchable(spec: SweepSpec) -> bool:
+    model = spec.options.get("model", (spec.base.get("propagate") or {}).get("model", "truth"))
+    return spec.task == "propagate" and spec.options.get("method") == "fast" and model == "truth" and not spec.options.get("reference")
+
+
+def submission_units(spec: SweepSpec, cases: list, base_source) -> list[dict]:
+    """What is sent to the executor: one payload per case, except for Monte Carlo propagate
+    sweeps with ``method: fast``, where cases that differ only in their deputies (same chief,
+    body, options) go in batches of up to BATCH_SIZE, propagated in one vectorized call."""
+    if not _batchable(spec) or BATCH_SIZE <= 1:
+        return [_payload(spec, c, base_source, 1) for c in cases]
+    groups: dict = {}
+    for c in cases:
+        rest = {k: v for k, v in c.problem.items() if k != "deputies"}
+        groups.setdefault(json.dumps(rest, sort_keys=True, default=str), []).append(c)
+    units = []
+    for members in groups.values():
+        for k in range(0, len(members), BATCH_SIZE):
+            chunk = members[k:k + BATCH_SIZE]
+            if len(chunk) == 1:
+                units.append(_payload(spec, chunk[0], base_source, 1))
+            else:
+                units.append({"index": chunk[0].index, "key": "batch:" + chunk[0].key, "attempt": 1,
+                              "batch": [_payload(spec, c, base_source, 1) for c in chunk]})
+    return units
+
+
+def _unpack(payload: dict, rec: dict) -> list[tuple[dict, dict]]:
+    """(case payload, record) pairs of a returned unit; a batch that failed as a whole (worker
+    died, Dask error) gives its error to each of its cases."""
+    if "batch" not in payload:
+        return [(payload, rec)]
+    if "batch" in rec:
+        return list(zip(payload["batch"], rec["batch"]))
+    return [(p, dict(rec, index=p["index"], key=p["key"])) for p in payload["batch"]]
 
 
 def _payload(spec: SweepSpec, case, base_source, attempt: int) -> dict:

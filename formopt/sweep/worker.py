@@ -37,43 +37,96 @@ def _builds() -> int:
     return build_count()
 
 
+def _record(payload: dict, doc: dict, rec: dict) -> None:
+    """Status and metrics of a finished task document into ``rec``."""
+    status = doc.get("status", "ok")
+    if status != "ok":
+        rec["status"] = "failed"
+        rec["error"] = "; ".join(doc.get("failures") or [str(status)])[:500]
+    missing = []
+    for col, path in payload["metrics"].items():
+        try:
+            rec["metrics"][col] = _scalar(get_path(doc, path))
+        except KeyError as exc:
+            rec["metrics"][col] = None
+            missing.append(str(exc.args[0]))
+    if missing and rec["status"] == "ok":
+        rec["status"], rec["error"] = "error", "metric path not in the result: " + "; ".join(missing)
+
+
+def _failed(rec: dict, exc: BaseException) -> None:
+    from ..problem import ProblemError
+
+    if isinstance(exc, (ProblemError, ConfigError)):
+        rec["status"], rec["error"] = "invalid", " ".join(str(exc).split())[:500]
+        return
+    tb = traceback.extract_tb(exc.__traceback__)
+    where = f" at {tb[-1].filename.rsplit('/', 1)[-1]}:{tb[-1].lineno}" if tb else ""
+    rec["status"], rec["error"] = "error", f"{type(exc).__name__}: {' '.join(str(exc).split())}"[:480] + where
+
+
+def _new_record(payload: dict) -> dict:
+    return {"index": payload["index"], "key": payload["key"], "status": "ok", "error": "", "metrics": {},
+            "worker": f"{socket.gethostname()}:{os.getpid()}"}
+
+
 def run_case(payload: dict) -> dict:
-    """Run one case: {index, key, problem (mapping), base_source, task, options, metrics, attempt}."""
-    from ..problem import ProblemError, problem_from_mapping
+    """Run one case: {index, key, problem (mapping), base_source, task, options, metrics, attempt};
+    or a batch {index, key, batch: [case payloads]} -> {batch: [records]} (:func:`run_batch`)."""
+    from ..problem import problem_from_mapping
     from ..tasks import run_task
 
+    if "batch" in payload:
+        return run_batch(payload)
     fault = os.environ.get(FAULT_ENV, "")
     if fault.startswith("exit:") and int(fault[5:]) == payload["index"] and payload.get("attempt", 1) == 1:
         os._exit(17)  # simulate a worker that dies mid-case (tests/test_sweep.py)
     t0 = time.perf_counter()
     n0 = _builds()
-    rec = {"index": payload["index"], "key": payload["key"], "status": "ok", "error": "", "metrics": {},
-           "worker": f"{socket.gethostname()}:{os.getpid()}"}
+    rec = _new_record(payload)
     try:
         problem = problem_from_mapping(payload["problem"], payload.get("base_source"))
-        doc = run_task(problem, payload["task"], payload["options"])
-        status = doc.get("status", "ok")
-        if status != "ok":
-            rec["status"] = "failed"
-            rec["error"] = "; ".join(doc.get("failures") or [str(status)])[:500]
-        missing = []
-        for col, path in payload["metrics"].items():
-            try:
-                rec["metrics"][col] = _scalar(get_path(doc, path))
-            except KeyError as exc:
-                rec["metrics"][col] = None
-                missing.append(str(exc.args[0]))
-        if missing and rec["status"] == "ok":
-            rec["status"], rec["error"] = "error", "metric path not in the result: " + "; ".join(missing)
-    except (ProblemError, ConfigError) as exc:
-        rec["status"], rec["error"] = "invalid", " ".join(str(exc).split())[:500]
+        _record(payload, run_task(problem, payload["task"], payload["options"]), rec)
     except Exception as exc:  # noqa: BLE001 - a case must never take the sweep down
-        tb = traceback.extract_tb(exc.__traceback__)
-        where = f" at {tb[-1].filename.rsplit('/', 1)[-1]}:{tb[-1].lineno}" if tb else ""
-        rec["status"], rec["error"] = "error", f"{type(exc).__name__}: {' '.join(str(exc).split())}"[:480] + where
+        _failed(rec, exc)
     rec["wall_s"] = time.perf_counter() - t0
     rec["builds"] = _builds() - n0
     return rec
 
 
-__all__ = ["run_case", "FAULT_ENV"]
+def run_batch(payload: dict) -> dict:
+    """Monte Carlo cases that share one chief (task propagate, method fast): every deputy of
+    every case in ONE vectorized truth propagation (:func:`formopt.tasks.run_propagate_batch`).
+    A case whose problem does not parse is recorded "invalid" and left out of the batch; if the
+    batch itself raises, every case gets that error (the runner then retries them one by one)."""
+    from ..problem import problem_from_mapping
+    from ..tasks import run_propagate_batch
+
+    t0 = time.perf_counter()
+    subs = payload["batch"]
+    recs = [_new_record(p) for p in subs]
+    probs, live = [], []
+    for k, p in enumerate(subs):
+        try:
+            probs.append(problem_from_mapping(p["problem"], p.get("base_source")))
+            live.append(k)
+        except Exception as exc:  # noqa: BLE001
+            _failed(recs[k], exc)
+    if probs:
+        opts = subs[0]["options"]
+        spec = probs[0].propagate
+        try:
+            docs = run_propagate_batch(probs, float(opts.get("orbits", spec.orbits)), int(opts.get("samples", spec.samples)))
+            for k, doc in zip(live, docs):
+                _record(subs[k], doc, recs[k])
+        except Exception as exc:  # noqa: BLE001
+            for k in live:
+                _failed(recs[k], exc)
+    wall = (time.perf_counter() - t0) / len(subs)
+    for r in recs:
+        r["wall_s"] = wall        # the batch's wall time shared by its cases
+        r["builds"] = 0
+    return {"index": payload["index"], "key": payload["key"], "batch": recs}
+
+
+__all__ = ["run_case", "run_batch", "FAULT_ENV"]
