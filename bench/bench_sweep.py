@@ -10,7 +10,6 @@ Run: python bench/bench_sweep.py [--cases N] [--workers W]
 from __future__ import annotations
 
 import argparse
-import copy
 import os
 import platform
 import shutil

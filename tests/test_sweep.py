@@ -353,6 +353,7 @@ def test_shipped_monte_carlo_sweep(tmp_path):
         rng = np.random.default_rng([42, j])
         dx, dy, dz = rng.normal(0.0, 0.001), rng.normal(0.0, 0.001), rng.normal(0.0, 0.01)
         assert float(rows[j]["deputies[0].lvlh.r_km[0]"]) == pytest.approx(-0.011266492712201 + dx, abs=1e-15)
+        assert float(rows[j]["deputies[0].lvlh.r_km[1]"]) == pytest.approx(dy, abs=1e-15)
         assert float(rows[j]["deputies[0].lvlh.r_km[2]"]) == pytest.approx(0.1 + dz, abs=1e-15)
     assert set(s["figures"]) == {"dv.png", "dv_vs_r_km_0.png"}
 
