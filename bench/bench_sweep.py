@@ -48,7 +48,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--cases", type=int, default=1000)
     ap.add_argument("--workers", type=int, default=os.cpu_count())
-    ap.add_argument("--baseline-cases", type=int, default=100, help="cases timed in the in-process loop (scaled)")
+    ap.add_argument("--baseline-cases", type=int, default=200, help="cases timed in the in-process loop (a strided subset, scaled)")
     args = ap.parse_args()
     print(f"machine: {platform.platform()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
           f"casadi {casadi.__version__}, numpy {np.__version__}")
@@ -57,12 +57,14 @@ def main():
     # baseline: the same run_case calls in this process, one after another (warm caches)
     run_case(_payload(spec, cases[0], None, 1))
     k = min(args.baseline_cases, len(cases))
+    sample = cases[:: max(1, len(cases) // k)][:k]   # every grid point represented (cost grows with e)
+    k = len(sample)
     t0 = time.perf_counter()
-    for c in cases[:k]:
+    for c in sample:
         rec = run_case(_payload(spec, c, None, 1))
         assert rec["status"] == "ok", rec
     loop_rate = k / (time.perf_counter() - t0)
-    rows = [("in-process loop (baseline)", f"{k} (of {len(cases)})", k / loop_rate, loop_rate, 1.0)]
+    rows = [("in-process loop, one after another (baseline)", f"{k} (strided, of {len(cases)})", k / loop_rate, loop_rate, 1.0)]
     for label, sched in (("local pool", None), ("Dask LocalCluster", "local")):
         if sched == "local":
             try:

@@ -95,6 +95,14 @@ def cmd_list(args) -> int:
             print(f"{p.name:<34} [{kind:<15}] {desc[:100]}")
         except ProblemError as exc:
             print(f"{p.name:<34} [invalid] {exc}")
+    from .sweep import SweepError, load_sweep
+
+    for p in sorted((folder / "sweeps").glob("*.yaml")):
+        try:
+            sw = load_sweep(p)
+            print(f"{'sweeps/' + p.name:<34} [sweep {sw.task:<9}] {sw.n_cases} cases: {sw.description[:90]}")
+        except SweepError as exc:
+            print(f"{'sweeps/' + p.name:<34} [invalid] {exc}")
     return EXIT_OK
 
 

@@ -410,3 +410,11 @@ def test_monte_carlo_propagation_is_batched_and_exact(tmp_path, monkeypatch):
         assert abs(float(rb["y_final_km"]) - float(rc["y_final_km"])) < 1e-6
     # real spread: the along-track drift follows the random velocity errors (tens of m/orbit)
     assert np.std([float(r["drift_m_per_orbit"]) for r in b]) > 10.0
+
+
+@pytest.mark.parametrize("path", sorted((ROOT / "problems" / "sweeps").glob("*.yaml")), ids=lambda p: p.name)
+def test_shipped_sweeps_load(path, capsys):
+    spec = load_sweep(path)
+    assert spec.n_cases >= 20 and spec.metrics and spec.plots and spec.description
+    assert main(["list"]) == 0
+    assert f"sweeps/{path.name}" in capsys.readouterr().out
