@@ -126,17 +126,21 @@ class Bar:
         self.t0 = time.perf_counter()
         self.last = 0.0
         self.done = self.failed = 0
+        self.t_first = None
 
     def update(self, ok: bool, force: bool = False) -> None:
         self.done += 1
         self.failed += (not ok)
         now = time.perf_counter()
-        if not self.tty or (not force and now - self.last < 0.2 and self.done + self.skipped < self.total):
+        if not self.tty or (not force and self.t_first is not None and now - self.last < 0.2
+                            and self.done + self.skipped < self.total):
             return
         self.last = now
         n = self.done + self.skipped
-        el = now - self.t0
-        rate = self.done / el if el > 0 else 0.0
+        if self.t_first is None:
+            self.t_first = now
+        el = now - self.t_first     # rate from the first finished case on (worker start-up excluded)
+        rate = (self.done - 1) / el if el > 0 and self.done > 1 else 0.0
         left = self.total - n
         eta = left / rate if rate > 0 else float("nan")
         w = 28
