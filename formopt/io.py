@@ -35,6 +35,16 @@ def to_json(obj) -> str:
     return json.dumps(_clean(obj), indent=2, allow_nan=False)
 
 
+def _write(target: Path, content: Content) -> None:
+    """Write str / bytes, or call a writer with the path (plots)."""
+    if callable(content):
+        content(target)
+    elif isinstance(content, bytes):
+        target.write_bytes(content)
+    else:
+        target.write_text(content)
+
+
 def write_outputs(out_dir: Union[str, Path], files: dict[str, Content]) -> list[Path]:
     """Write every file into a staging folder beside ``out_dir``, then move them in.
 
@@ -48,13 +58,7 @@ def write_outputs(out_dir: Union[str, Path], files: dict[str, Content]) -> list[
     stage = Path(tempfile.mkdtemp(prefix=f".{out.name}.staging-", dir=out.parent))
     try:
         for name, content in files.items():
-            target = stage / name
-            if callable(content):
-                content(target)
-            elif isinstance(content, bytes):
-                target.write_bytes(content)
-            else:
-                target.write_text(content)
+            _write(stage / name, content)
         out.mkdir(exist_ok=True)
         written = []
         for name in files:
@@ -78,12 +82,7 @@ def write_file_atomic(path: Union[str, Path], content: Content) -> Path:
     os.close(fd)
     tmp = Path(tmp)
     try:
-        if callable(content):
-            content(tmp)
-        elif isinstance(content, bytes):
-            tmp.write_bytes(content)
-        else:
-            tmp.write_text(content)
+        _write(tmp, content)
         umask = os.umask(0)
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the file the usual permissions

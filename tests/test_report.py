@@ -107,7 +107,7 @@ def test_existing_dir_keeps_old_files_on_failure(tmp_path, monkeypatch):
 def test_list_and_show(capsys):
     assert main(["list"]) == 0
     listing = capsys.readouterr().out.splitlines()
-    assert len(listing) == len(list(P.glob("*.yaml")))
+    assert len(listing) == len(list(P.glob("*.yaml"))) + len(list(P.glob("sweeps/*.yaml")))
     assert any(l.startswith("ginn_example1.yaml") for l in listing)
     assert main(["show", str(P / "ginn_example4.yaml")]) == 0
     import yaml

@@ -325,9 +325,7 @@ class DeputyTranscription:
     def bind(self, maps: ModelMaps, length_km: Optional[float] = None) -> "DeputyTranscription":
         """Use these symbolic pieces for ``maps``' chief (same model structure) and scale
         ``length_km`` (default: keep L): numeric scales, grids and bounds. Returns self."""
-        if not maps.compatible(self.build_maps):
-            raise ValueError(f"impulsive NLP built for {self.build_maps.structure_key()} cannot serve "
-                             f"{maps.structure_key()} (model, frame rate or J2 = 0 differ)")
+        maps.require_compatible(self.build_maps, "impulsive NLP")
         self.maps = maps
         self.flow.maps = maps
         if length_km is not None:

@@ -240,6 +240,12 @@ class ModelMaps:
         """True if an NLP built from ``other`` serves this maps' chief (same structure)."""
         return self.structure_key() == other.structure_key()
 
+    def require_compatible(self, built: "ModelMaps", what: str) -> None:
+        """ValueError unless an NLP (``what``) built from ``built`` can serve this chief."""
+        if not self.compatible(built):
+            raise ValueError(f"{what} built for {built.structure_key()} cannot serve "
+                             f"{self.structure_key()} (model, frame rate or J2 = 0 differ)")
+
     # ---------------------------------------------------------------- independent variable
     @property
     def s0(self) -> float:

@@ -408,9 +408,7 @@ class ShootingNLP:
         """Use this built NLP for ``maps``' chief (same model structure) and scale ``length_km``
         (default: keep L). Sets the numeric parameter block, scales, node grid and bounds.
         Returns self."""
-        if not maps.compatible(self.build_maps):
-            raise ValueError(f"ShootingNLP built for {self.build_maps.structure_key()} cannot serve "
-                             f"{maps.structure_key()} (model, frame rate or J2 = 0 differ)")
+        maps.require_compatible(self.build_maps, "ShootingNLP")
         self.maps = maps
         self.flow.maps = maps
         if length_km is not None:
