@@ -418,3 +418,23 @@ def test_shipped_sweeps_load(path, capsys):
     assert spec.n_cases >= 20 and spec.metrics and spec.plots and spec.description
     assert main(["list"]) == 0
     assert f"sweeps/{path.name}" in capsys.readouterr().out
+
+
+def test_extending_a_grid_reuses_finished_cases(local_run, tmp_path):
+    import shutil
+
+    out, _ = local_run
+    d = tmp_path / "ext"
+    shutil.copytree(out, d)
+    ext = copy.deepcopy(SMALL)
+    ext["grid"] = {"chief.elements.e": [0.05, 0.1, 0.3, 0.5], "deputies[0].th_geometry.rho0_km": [1.0, 2.0]}
+    spec = sweep_from_mapping(ext)
+    s = run_sweep(spec, d, workers=1, quiet=True, plots=False)
+    assert s["this_run"]["cases_run"] == 4 and s["this_run"]["skipped_finished"] == 12 and s["status"] == "ok"
+    rows = rows_of(d / "cases.csv")
+    assert [int(r["case"]) for r in rows] == list(range(16))
+    for r, c in zip(rows, spec.cases()):     # renumbered: case k is the file's case k
+        assert r["key"] == c.key and float(r["chief.elements.e"]) == c.inputs["chief.elements.e"]
+    old = {r["key"]: r for r in rows_of(out / "cases.csv")}
+    for r in rows[4:]:
+        assert r["wall_s"] == old[r["key"]]["wall_s"]   # not re-run

@@ -24,6 +24,7 @@ import os
 import signal
 import statistics
 import sys
+import threading
 import time
 from pathlib import Path
 from typing import Optional
@@ -203,12 +204,14 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, workers: Optional[int] = Non
     by_key = {c.key: c for c in todo}
     first_err: dict[str, str] = {}
     interrupted = False
-    old_term = signal.getsignal(signal.SIGTERM)
+    main_thread = threading.current_thread() is threading.main_thread()   # signals only there
+    old_term = signal.getsignal(signal.SIGTERM) if main_thread else None
 
     def _term(signum, frame):
         raise KeyboardInterrupt
 
-    signal.signal(signal.SIGTERM, _term)
+    if main_thread:
+        signal.signal(signal.SIGTERM, _term)
     n_run = 0
     try:
         base_source = str(spec.base_source) if spec.base_source else None
@@ -231,7 +234,8 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, workers: Optional[int] = Non
     except KeyboardInterrupt:
         interrupted = True
     finally:
-        signal.signal(signal.SIGTERM, old_term)
+        if main_thread:
+            signal.signal(signal.SIGTERM, old_term)
         bar.end()
         journal.close()
         if ex is not None:
@@ -239,10 +243,14 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, workers: Optional[int] = Non
     wall = time.perf_counter() - t_start
     rows = read_journal(journal_path, cols)
     mine = [rows[c.key] for c in cases if c.key in rows]
-    summary = _summary(spec, mine, len(cases), wall, n_run, ex, interrupted, len(cases) - len(todo))
+    summary = _summary(spec, mine, len(cases), wall, n_run, ex, interrupted, len(cases) - len(todo), stale)
     if interrupted:
         write_file_atomic(out / "summary.json", to_json(summary))
         raise SweepInterrupted(f"interrupted: {len(mine)} of {len(cases)} cases done in {out}; run the same command to resume")
+    index = {c.key: c.index for c in cases}
+    for r in rows.values():   # a case's number in the current file (a grid value added before it shifts it)
+        if r["key"] in index:
+            r["case"] = str(index[r["key"]])
     _rewrite(journal_path, cols, sorted(rows.values(), key=lambda r: (r["key"] not in keys, int(r["case"]) if r["case"] else 0)))
     figures = []
     if plots and mine:
@@ -305,7 +313,8 @@ def _rewrite(path: Path, cols: list[str], rows: list[dict]) -> None:
     write_file_atomic(path, buf.getvalue())
 
 
-def _summary(spec: SweepSpec, rows: list[dict], n_cases: int, wall: float, n_run: int, ex, interrupted: bool, skipped: int) -> dict:
+def _summary(spec: SweepSpec, rows: list[dict], n_cases: int, wall: float, n_run: int, ex, interrupted: bool, skipped: int,
+             stale: int = 0) -> dict:
     by_status: dict = {}
     for r in rows:
         by_status[r["status"]] = by_status.get(r["status"], 0) + 1
@@ -315,7 +324,7 @@ def _summary(spec: SweepSpec, rows: list[dict], n_cases: int, wall: float, n_run
         "sweep": spec.name, "description": spec.description, "task": spec.task, "options": spec.options,
         "base": str(spec.base_source) if spec.base_source else None,
         "status": "interrupted" if interrupted else ("ok" if len(ok) == n_cases else "incomplete" if len(rows) < n_cases else "some_failed"),
-        "cases": n_cases, "finished": len(rows), "by_status": by_status,
+        "cases": n_cases, "finished": len(rows), "by_status": by_status, "rows_of_other_cases": stale,
         "this_run": {"cases_run": n_run, "skipped_finished": skipped, "wall_s": wall,
                      "cases_per_s": n_run / wall if wall > 0 and n_run else None,
                      "executor": ex.description if ex is not None else None},
