@@ -133,6 +133,34 @@ FIELDS: tuple[Field, ...] = (
 )
 
 
+# sweep files (formopt sweep; parsed by formopt.sweep.spec)
+SWEEP_FIELDS: tuple[Field, ...] = (
+    F("name", "-", "(required)", "non-empty string", "sweep name; default output folder out/sweeps/<name>"),
+    F("description", "-", "''", "string", "free text (formopt list, summary.json)"),
+    F("base", "-", "(one of base, problem)", "path", "problem file every case starts from, relative to the sweep file"),
+    F("problem", "-", "(one of base, problem)", "mapping", "the base problem inline"),
+    F("set", "-", "{}", "mapping path: value", "fixed overrides of the base (applied first)"),
+    F("grid", "-", "{} (grid or monte_carlo)", "mapping path: [values]", "Cartesian product of the axes, last axis fastest"),
+    F("monte_carlo", "-", "none", "mapping", "random draws (per grid point)"),
+    F("monte_carlo.n", "-", "(required)", "integer >= 1", "draws"),
+    F("monte_carlo.seed", "-", "0", "integer >= 0", "draw j uses numpy default_rng([seed, j])"),
+    F("monte_carlo.perturb", "-", "(required)", "mapping path: {normal: sd} | {uniform: [lo, hi]}",
+      "added to the value at the path, in the field's unit"),
+    F("task", "-", "(required)", "propagate | correct | solve | compare", "what each case runs (formopt.tasks.run_task)"),
+    F("options", "-", "{}", "mapping", "the command's options: propagate {model, orbits, samples, method (fast: batched), "
+      "reference}; correct {method, verify_orbits, solve_for, at_orbits, mean_orbit_term, verify_models}"),
+    F("metrics", "-", "the task's headline numbers", "mapping column: path", "paths into the task's result document"),
+    F("plots", "-", "every metric vs the first axis", "list", "figures written to the output folder"),
+    F("plots[].x", "-", "(required)", "a swept path or metric", "abscissa (x = y: histogram)"),
+    F("plots[].y", "-", "(required)", "a metric", "ordinate"),
+    F("plots[].series", "-", "none", "a swept path", "one line per value"),
+    F("plots[].logx", "-", "false", "bool", "log abscissa"),
+    F("plots[].logy", "-", "false", "bool", "log ordinate"),
+    F("plots[].title", "-", "auto", "string", "figure title"),
+    F("plots[].hline", "-", "none", "number", "horizontal reference line"),
+)
+
+
 def children() -> dict[str, set]:
     """Parent path -> set of child keys, from FIELDS."""
     out: dict[str, set] = {}
@@ -154,6 +182,12 @@ def markdown() -> str:
              "`a[]` is an item of the list `a`; `<name>` is a deputy name.", "",
              "| field | unit | default | allowed | description |", "|---|---|---|---|---|"]
     for f in FIELDS:
+        lines.append(f"| `{f.path}` | {f.unit} | {f.default} | {f.allowed} | {f.description} |")
+    lines += ["", "## Sweep files (`formopt sweep`)", "",
+              "Paths are this page's field names with `[k]` list indices (e.g. `deputies[0].th_geometry.rho0_km`); "
+              "quote them inside a YAML flow mapping. Examples: `problems/sweeps/`.", "",
+              "| field | unit | default | allowed | description |", "|---|---|---|---|---|"]
+    for f in SWEEP_FIELDS:
         lines.append(f"| `{f.path}` | {f.unit} | {f.default} | {f.allowed} | {f.description} |")
     return "\n".join(lines) + "\n"
 

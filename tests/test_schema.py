@@ -73,3 +73,13 @@ def test_schema_equals_what_the_parsers_accept(monkeypatch):
         assert schema.get(path) == allowed, f"{path}: schema {sorted(schema.get(path, []))} vs parser {sorted(allowed)}"
     documented = {p for p in schema if not p.startswith(("correct", "report"))}
     assert documented == set(seen), sorted(documented ^ set(seen))
+
+
+def test_sweep_fields_equal_what_the_sweep_parser_accepts():
+    from formopt.schema import SWEEP_FIELDS
+    from formopt.sweep.spec import MC_KEYS, PLOT_KEYS, SWEEP_KEYS
+
+    paths = {f.path for f in SWEEP_FIELDS}
+    assert {p for p in paths if "." not in p} == SWEEP_KEYS
+    assert {p.split(".", 1)[1] for p in paths if p.startswith("monte_carlo.")} == MC_KEYS
+    assert {p.split(".", 1)[1] for p in paths if p.startswith("plots[].")} == PLOT_KEYS
