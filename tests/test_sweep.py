@@ -438,3 +438,41 @@ def test_extending_a_grid_reuses_finished_cases(local_run, tmp_path):
     old = {r["key"]: r for r in rows_of(out / "cases.csv")}
     for r in rows[4:]:
         assert r["wall_s"] == old[r["key"]]["wall_s"]   # not re-run
+
+
+def test_pool_replaces_workers_that_died_idle():
+    from formopt.sweep.executors import LocalPool
+    from formopt.sweep.runner import _payload
+
+    spec = sweep_from_mapping(copy.deepcopy(SMALL))
+    pool = LocalPool(2)
+    try:
+        for s in pool.slots:
+            s["proc"].kill()
+            s["proc"].join(5)
+        for c in spec.cases()[:3]:
+            pool.submit(_payload(spec, c, None, 1))
+        got, t0 = [], time.time()
+        while pool.running and time.time() - t0 < 60:
+            r = pool.next_result(0.5)
+            if r:
+                got.append(r[1])
+        assert sorted(r["index"] for r in got) == [0, 1, 2] and all(r["status"] == "ok" for r in got)
+    finally:
+        pool.close()
+
+
+def test_retry_failed_reruns_only_those(tmp_path):
+    d = copy.deepcopy(SMALL)
+    del d["monte_carlo"]
+    d["metrics"] = dict(d["metrics"], typo="deputies[0].nope")
+    p = write_sweep(tmp_path, d)
+    assert main(["sweep", str(p), "--out", str(tmp_path / "o"), "--workers", "1", "-q", "--no-plots"]) == 1
+    d["metrics"].pop("typo")
+    p = write_sweep(tmp_path, d)       # a different sweep (columns differ): refused, nothing touched
+    assert main(["sweep", str(p), "--out", str(tmp_path / "o"), "-q"]) == 2
+    d["metrics"]["typo"] = "deputies[0].dv_mps"   # same columns, fixed path: --retry-failed re-runs the 6 errors
+    p = write_sweep(tmp_path, d)
+    assert main(["sweep", str(p), "--out", str(tmp_path / "o"), "--workers", "1", "-q", "--no-plots", "--retry-failed"]) == 0
+    rows = rows_of(tmp_path / "o" / "cases.csv")
+    assert len(rows) == 6 and all(r["status"] == "ok" and r["typo"] == r["dv_mps"] for r in rows)

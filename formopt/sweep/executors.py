@@ -80,6 +80,8 @@ class LocalPool:
 
     def _dispatch(self) -> None:
         for s in self.slots:
+            if not s["inflight"] and self.queue and not s["proc"].is_alive():   # died while idle
+                self._restart(s)
             while len(s["inflight"]) < DEPTH and self.queue and s["proc"].is_alive():
                 payload = self.queue.popleft()
                 s["inflight"].append(payload)
@@ -120,14 +122,17 @@ class LocalPool:
         payload = s["inflight"].popleft()
         self.queue.extendleft(reversed(s["inflight"]))   # not started: back to the queue, no attempt spent
         s["inflight"].clear()
+        self._restart(s)
+        rec = {"index": payload["index"], "key": payload["key"], "status": "error", "metrics": {},
+               "error": f"worker died ({how}) while running the case", "wall_s": float("nan"), "worker": "", "builds": 0}
+        return payload, rec
+
+    def _restart(self, s: dict) -> None:
         try:
             s["conn"].close()
         except OSError:
             pass
         s.update(self._start())
-        rec = {"index": payload["index"], "key": payload["key"], "status": "error", "metrics": {},
-               "error": f"worker died ({how}) while running the case", "wall_s": float("nan"), "worker": "", "builds": 0}
-        return payload, rec
 
     def close(self, cancel: bool = False) -> None:
         for s in self.slots:
