@@ -360,17 +360,17 @@ def test_shipped_monte_carlo_sweep(tmp_path):
 
 def test_solve_sweep_builds_the_nlp_once_per_worker(tmp_path):
     """Truth shooting over chief inclination: one NLP build serves every case of the worker
-    (the chief enters as parameters), each case warm-starts from its analytical correction and
-    removes the HCW ICs' J2 drift."""
+    (the chief enters as parameters); each case warm-starts from its analytical (ss) correction
+    and removes the drift that correction still has in truth."""
     spec = load_sweep(ROOT / "problems" / "sweeps" / "leo_shooting_trade.yaml")
     spec.grid = [("chief.elements.i_deg", [45.0, 98.2]), ("deputies[0].projected_circular.rho_km", [1.0])]
     s = run_sweep(spec, tmp_path, workers=1, quiet=True, plots=False)
     rows = rows_of(tmp_path / "cases.csv")
     assert s["status"] == "ok" and [r["builds"] for r in rows] == ["1", "0"]
     for r in rows:
-        assert abs(float(r["truth_drift_m_per_orbit"])) < 0.01 < abs(float(r["hcw_drift_m_per_orbit"]))
-    # the J2 drift of the HCW ICs depends on inclination, and so does the insertion change
-    assert float(rows[0]["hcw_drift_m_per_orbit"]) != pytest.approx(float(rows[1]["hcw_drift_m_per_orbit"]), rel=0.05)
+        assert abs(float(r["truth_drift_m_per_orbit"])) < 0.01 < abs(float(r["ss_drift_m_per_orbit"]))
+    # the analytical correction's residual drift depends on inclination (J2), the optimized one not
+    assert float(rows[0]["ss_drift_m_per_orbit"]) != pytest.approx(float(rows[1]["ss_drift_m_per_orbit"]), rel=0.05)
 
 
 MC_PROP = {
