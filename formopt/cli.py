@@ -188,11 +188,9 @@ def cmd_correct(args) -> int:
     from .corrections import DERIVED_FOR, EQUATIONS
 
     problem = load_problem(args.file)
-    if args.verify_orbits is not None and args.verify_orbits <= 0:
-        raise ConfigError(f"--verify-orbits: expected > 0, got {args.verify_orbits}")
     model = DERIVED_FOR[args.method]
     plot = bool(args.out) and not args.no_plots
-    verify_orbits = args.verify_orbits or (5.0 if plot else None)
+    verify_orbits = (5.0 if plot else None) if args.verify_orbits is None else args.verify_orbits  # run_correct checks > 0
     prog = Progress(args.quiet)
     deps = run_correct(problem, args.method, verify_orbits, args.solve_for, args.at_orbits, args.mean_orbit_term, prog,
                        report_verify=bool(args.verify_orbits))

@@ -165,13 +165,12 @@ def _stats(values: list[float]) -> dict:
     return {"n": len(v), "min": min(v), "max": max(v), "mean": statistics.fmean(v), "median": statistics.median(v)}
 
 
-def _num(s: str):
-    if s == "":
-        return None
+def _float(s: str) -> Optional[float]:
+    """A csv cell as a number, or None (empty, text, true/false)."""
     try:
         return float(s)
     except ValueError:
-        return s
+        return None
 
 
 def run_sweep(spec: SweepSpec, out_dir: str | Path, workers: Optional[int] = None, scheduler: Optional[str] = None,
@@ -331,7 +330,7 @@ def _summary(spec: SweepSpec, rows: list[dict], n_cases: int, wall: float, n_run
         "nlp_builds": sum(builds), "grid": {p: v for p, v in spec.grid},
         "monte_carlo": ({"n": spec.monte_carlo.n, "seed": spec.monte_carlo.seed,
                          "perturb": {q.path: {q.kind: list(q.args)} for q in spec.monte_carlo.perturb}} if spec.monte_carlo else None),
-        "metrics": {m: {"path": p, **_stats([_num(r[m]) if isinstance(_num(r[m]), float) else None for r in ok])}
+        "metrics": {m: {"path": p, **_stats([_float(r[m]) for r in ok])}
                     for m, p in spec.metrics.items()},
         "failures": [{"case": int(r["case"]), "status": r["status"], "error": r["error"]} for r in rows if r["status"] != "ok"][:50],
     }

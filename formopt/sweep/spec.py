@@ -207,7 +207,7 @@ def case_key(raw: dict, task: str, options: dict) -> str:
     return hashlib.sha1(blob.encode()).hexdigest()[:16]
 
 
-def _number_list(v, where: str) -> list:
+def _values(v, where: str) -> list:
     if not isinstance(v, list) or not v:
         raise SweepError(f"{where}: expected a non-empty list of values")
     return v
@@ -256,7 +256,7 @@ def sweep_from_mapping(raw: Any, source: Optional[Path] = None) -> SweepSpec:
         raise SweepError("grid: expected a mapping of path: [values]")
     for path, values in g.items():
         parse_path(str(path))
-        grid.append((str(path), _number_list(values, f"grid.{path}")))
+        grid.append((str(path), _values(values, f"grid.{path}")))
     mc = None
     if raw.get("monte_carlo") is not None:
         mc = _parse_mc(raw["monte_carlo"])
