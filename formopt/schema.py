@@ -179,17 +179,18 @@ def markdown() -> str:
              "Generated from `formopt/schema.py` (`python -m formopt.schema > docs/schema.md`); "
              "`tests/test_schema.py` fails when this page, the schema and the parsers disagree.", "",
              "Units are in the field names (km, km/s, deg, m/s, orbits = chief osculating periods at the epoch). "
-             "`a[]` is an item of the list `a`; `<name>` is a deputy name.", "",
-             "| field | unit | default | allowed | description |", "|---|---|---|---|---|"]
-    for f in FIELDS:
-        lines.append(f"| `{f.path}` | {f.unit} | {f.default} | {f.allowed} | {f.description} |")
+             "`a[]` is an item of the list `a`; `<name>` is a deputy name.", ""]
+    lines += _table(FIELDS)
     lines += ["", "## Sweep files (`formopt sweep`)", "",
               "Paths are this page's field names with `[k]` list indices (e.g. `deputies[0].th_geometry.rho0_km`); "
-              "quote them inside a YAML flow mapping. Examples: `problems/sweeps/`.", "",
-              "| field | unit | default | allowed | description |", "|---|---|---|---|---|"]
-    for f in SWEEP_FIELDS:
-        lines.append(f"| `{f.path}` | {f.unit} | {f.default} | {f.allowed} | {f.description} |")
+              "quote them inside a YAML flow mapping. Examples: `problems/sweeps/`.", ""]
+    lines += _table(SWEEP_FIELDS)
     return "\n".join(lines) + "\n"
+
+
+def _table(fields: tuple[Field, ...]) -> list[str]:
+    rows = ["| field | unit | default | allowed | description |", "|---|---|---|---|---|"]
+    return rows + [f"| `{f.path}` | {f.unit} | {f.default} | {f.allowed} | {f.description} |" for f in fields]
 
 
 if __name__ == "__main__":  # pragma: no cover
