@@ -11,6 +11,12 @@ Every function is pure (numpy). Definitions, stated with each output:
   ``mean_y``: least-squares slope of the per-orbit time mean of y against the orbit index
   (the secular drift: insensitive to the phase of the periodic motion);
   ``y_at_periods``: least-squares slope of y sampled at whole periods t = k T.
+  T is the caller's unit of "one orbit" (:func:`formopt.periods.orbit_period`: the anomalistic
+  period of an eccentric J2 chief, else the osculating period at the epoch). When the samples
+  fall on every t0 + k T (the uniform grids of propagate over whole orbits of the same unit),
+  the windows are cut at samples and the means are trapezoid sums; otherwise y is interpolated
+  (cubic Hermite with vy = dy/dt when given, else a cubic spline) and the window means are
+  exact integrals of the interpolant.
 - Per-axis maximum error against a reference trajectory.
 - Osculating semi-major-axis difference a_D - a_C and energy mismatch E_D - E_C
   (Keplerian energies v^2/2 - mu/r, book Eq. 4.36-4.37).
@@ -18,7 +24,7 @@ Every function is pure (numpy). Definitions, stated with each output:
 from __future__ import annotations
 
 import numpy as np
-from scipy.interpolate import CubicHermiteSpline
+from scipy.interpolate import CubicHermiteSpline, CubicSpline
 
 DRIFT_DEFINITIONS = {
     "mean_y": "least-squares slope of the per-orbit time mean of y vs orbit index (secular drift)",
@@ -75,24 +81,62 @@ def periodic_reference(t: np.ndarray, lvlh: np.ndarray, period: float) -> np.nda
 
 
 def orbit_boundaries(t: np.ndarray, period: float) -> np.ndarray:
-    """Indices of the samples at whole chief periods (t = kT), for uniform per-orbit grids."""
+    """Indices of the samples at whole chief periods (t = t0 + kT), for uniform per-orbit grids."""
     k = (np.asarray(t) - t[0]) / period
     idx = np.where(np.abs(k - np.round(k)) < 1e-9)[0]
     return idx
 
 
-def along_track_drift(t: np.ndarray, y: np.ndarray, period: float) -> dict:
-    """Along-track drift per chief orbit in km/orbit, both estimators (see module doc).
+def whole_orbits(t: np.ndarray, period: float) -> int:
+    """Number of whole orbits of length ``period`` in [t0, t_end]."""
+    return int(np.floor((t[-1] - t[0]) / period + 1e-9))
+
+
+def aligned(t: np.ndarray, period: float) -> bool:
+    """True if a sample falls on every t0 + kT, k = 0..whole_orbits."""
+    return len(orbit_boundaries(t, period)) == whole_orbits(t, period) + 1
+
+
+def _interpolant(t: np.ndarray, y: np.ndarray, dy: np.ndarray | None):
+    t = np.asarray(t, float)
+    tt, keep = np.unique(t, return_index=True)
+    if dy is not None:
+        return CubicHermiteSpline(tt, np.asarray(y, float)[keep], np.asarray(dy, float)[keep])
+    return CubicSpline(tt, np.asarray(y, float)[keep])
+
+
+def orbit_values_and_means(t: np.ndarray, y: np.ndarray, period: float, dy: np.ndarray | None = None):
+    """(y at t0 + kT for k = 0..K, time means of y over [t0 + kT, t0 + (k+1) T] for k < K), K the
+    whole orbits: at the samples (trapezoid means) when the grid is aligned, else from the
+    interpolant (module docstring)."""
+    t = np.asarray(t, float)
+    y = np.asarray(y, float)
+    K = whole_orbits(t, period)
+    if aligned(t, period):
+        idx = orbit_boundaries(t, period)
+        means = np.array([_trapz(y[a : b + 1], t[a : b + 1]) / (t[b] - t[a]) for a, b in zip(idx[:-1], idx[1:])])
+        return y[idx], means
+    tb = t[0] + period * np.arange(K + 1)
+    tb[-1] = min(tb[-1], t[-1])
+    sp = _interpolant(t, y, dy)
+    anti = sp.antiderivative()
+    I = anti(tb)
+    return sp(tb), np.diff(I) / np.diff(tb)
+
+
+def along_track_drift(t: np.ndarray, y: np.ndarray, period: float, vy: np.ndarray | None = None) -> dict:
+    """Along-track drift per orbit of length ``period`` in km/orbit, both estimators (see module
+    doc); ``vy`` = dy/dt (LVLH rotating-frame rate) for the Hermite interpolant of an unaligned grid.
 
     Returns {"mean_y": slope or nan, "y_at_periods": slope or nan, "orbits": whole orbits}.
     """
-    idx = orbit_boundaries(t, period)
-    out = {"mean_y": float("nan"), "y_at_periods": float("nan"), "orbits": int(max(len(idx) - 1, 0))}
-    if len(idx) >= 2:
-        k = np.arange(len(idx))
-        out["y_at_periods"] = float(np.polyfit(k, y[idx], 1)[0])
-    if len(idx) >= 3:
-        means = np.array([_trapz(y[a : b + 1], t[a : b + 1]) / (t[b] - t[a]) for a, b in zip(idx[:-1], idx[1:])])
+    K = whole_orbits(t, period)
+    out = {"mean_y": float("nan"), "y_at_periods": float("nan"), "orbits": int(max(K, 0))}
+    if K < 1:
+        return out
+    yk, means = orbit_values_and_means(t, y, period, vy)
+    out["y_at_periods"] = float(np.polyfit(np.arange(len(yk)), yk, 1)[0])
+    if len(means) >= 2:
         out["mean_y"] = float(np.polyfit(np.arange(len(means)), means, 1)[0])
     return out
 

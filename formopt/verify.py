@@ -15,6 +15,7 @@ from .frames import lvlh_to_eci
 from .metrics import (DRIFT_DEFINITIONS, along_track_drift, drift_index, energy_mismatch, periodic_reference,
                       sma_difference)
 from .models import get_model
+from .periods import describe_period, model_has_j2, orbit_definition, orbit_period
 from .propagate import Trajectory, propagate
 
 REFERENCE_DEFAULT = "the trajectory's own first orbit, closed and repeated"
@@ -33,20 +34,38 @@ def epoch_mismatch(chief: Chief, x0_lvlh, rate: str = "exact") -> dict:
 
 
 def trajectory_metrics(traj: Trajectory, chief: Chief, size_km: Optional[float] = None,
-                       reference: Optional[np.ndarray] = None, reference_name: str = REFERENCE_DEFAULT) -> dict:
-    """Drift per orbit (both estimators), drift index (km, %), final state, a and energy mismatch."""
+                       reference: Optional[np.ndarray] = None, reference_name: str = REFERENCE_DEFAULT,
+                       period: Optional[float] = None) -> dict:
+    """Drift per orbit (both estimators), drift index (km, %), final state, a and energy mismatch.
+
+    ``period``: the unit of "one orbit" (s) for every per-orbit metric (drift windows, whole
+    orbits, the periodic reference's orbit); default :func:`formopt.periods.orbit_period` of the
+    chief and the trajectory's model (anomalistic for an eccentric J2 chief, else osculating at
+    the epoch), reported as ``orbit_period_s`` with its ``orbit_definition``. Also reports the
+    trajectory's estimated ``integration_error_km`` where it has one (else None)."""
+    has_j2 = model_has_j2(traj.model)
+    if period is None:
+        period = orbit_period(chief, has_j2)
+        definition = orbit_definition(chief, has_j2)
+    else:
+        period = float(period)
+        definition = describe_period(chief, has_j2, period)
     y = traj.lvlh[:, 1]
-    drift = along_track_drift(traj.t, y, traj.period)
+    drift = along_track_drift(traj.t, y, period, traj.lvlh[:, 4])
+    err = getattr(traj, "integration_error_km", None)
     out: dict = {
         "along_track_drift_m_per_orbit": _m(drift["mean_y"]),
         "along_track_drift_m_per_orbit_at_periods": _m(drift["y_at_periods"]),
         "drift_definitions": dict(DRIFT_DEFINITIONS, primary="mean_y"),
         "whole_orbits": drift["orbits"],
+        "orbit_period_s": float(period),
+        "orbit_definition": definition,
+        "integration_error_km": None if err is None else float(err),
         "final_lvlh": traj.lvlh[-1].tolist(),
         "lvlh_frame_rate": traj.frame_rate,
     }
     try:
-        ref = periodic_reference(traj.t, traj.lvlh, traj.period) if reference is None else np.asarray(reference)
+        ref = periodic_reference(traj.t, traj.lvlh, period) if reference is None else np.asarray(reference)
     except ValueError:
         ref = None
     if ref is not None:

@@ -33,7 +33,10 @@ Requirements after the last impulse (keeping) or at the end (reconfiguration):
 - ``no_drift``: zero least-squares slope of the per-orbit time means of y over the
   ``drift_orbits`` whole orbits that follow the last impulse (the along-track secular drift in
   the model, the estimator of :func:`formopt.metrics.along_track_drift`; the window may reach
-  past the horizon when the last impulse is late: a slope needs two orbits).
+  past the horizon when the last impulse is late: a slope needs two orbits). The window's
+  orbit is :func:`formopt.nlp.shooting.orbit_s` (perigee to perigee in truth for an eccentric
+  J2 chief, the unit of the truth check), a parameter of the NLP (``Td``); the horizon and the
+  impulse times stay in osculating chief periods at the epoch (``ModelMaps.s_per_orbit``).
 - ``box``: |r(t_j) - r_ref(t_j)| <= tolerance_km at ``samples_per_orbit`` uniform samples of
   [t_keep, H], r_ref the reference relative orbit propagated in the model from the epoch and
   t_keep the last impulse time (fixed times) or ``from_orbits`` (required with free times; the
@@ -70,7 +73,8 @@ from ..models import get_model
 from ..propagate import integrate
 from .ipopt import DEFAULT_SOLVER, NLPSolver, SolveResult, cached_solver, load_solver_config
 from .lvlh_sx import ModelMaps
-from .shooting import DEFAULT_STEPS, Flow, lsq_slope, numeric, orbit_means, scales, structural_key
+from ..periods import orbit_period
+from .shooting import DEFAULT_STEPS, Flow, lsq_slope, numeric, orbit_means, orbit_s, scales, structural_key
 from .transcription import rk4_chain
 
 REQUIREMENTS = ("energy_match", "no_drift", "box")
@@ -126,7 +130,7 @@ class DeputyTranscription:
     def __init__(self, maps: ModelMaps, kind: str, horizon_orbits: float, plan: ImpulsePlan,
                  requirement: Requirement, steps_per_orbit: int, length_km: float, transcription: str = "single",
                  max_dv_kms: Optional[float] = None, separation_samples_per_orbit: int = 0, tag: str = "d",
-                 epigraph: str = "sqrt", eps_sym=None, cp_sym=None, L_sym=None, chief_imp_sym=None):
+                 epigraph: str = "sqrt", eps_sym=None, cp_sym=None, L_sym=None, chief_imp_sym=None, Td_sym=None):
         self.eps_sym = eps_sym
         self.maps, self.kind, self.H, self.plan, self.req = maps, kind, float(horizon_orbits), plan, requirement
         self.build_maps = maps
@@ -143,6 +147,7 @@ class DeputyTranscription:
             raise ValueError("multiple shooting of impulsive problems needs fixed impulse times")
         self.cp_sym = maps.cp_sym if cp_sym is None else cp_sym
         self.L_sym = ca.MX.sym("L") if L_sym is None else L_sym
+        self.Td_sym = ca.MX.sym("Td") if Td_sym is None else Td_sym  # drift-window orbit (orbit_s)
         self.n_chief_imp = maps.n_part * self.K if (transcription == "multiple" and maps.has_chief_part) else 0
         if self.n_chief_imp and chief_imp_sym is None:
             chief_imp_sym = ca.MX.sym("chief_imp", maps.n_part, self.K)
@@ -274,8 +279,9 @@ class DeputyTranscription:
             self.formulation = "deputy Keplerian energy = chief's after the last impulse (book Eq. 4.37)"
         elif req.type == "no_drift":
             M = self.drift_orbits()
-            Xn = rk4_chain(maps.model, M * self.spo)(X_last, ca.DM.zeros(3), c.p, s_last, M * Ts)
-            sn = s_last + Ts * ca.DM(np.arange(M * self.spo + 1) / self.spo)
+            Td = self.Td_sym
+            Xn = rk4_chain(maps.model, M * self.spo)(X_last, ca.DM.zeros(3), c.p, s_last, M * Td)
+            sn = s_last + Td * ca.DM(np.arange(M * self.spo + 1) / self.spo)
             Ln = self.flow.lvlh_fn().map(M * self.spo + 1)(Xn, sn.T, cp)
             means = orbit_means(Ln, sn, maps, self.spo, M, rows=(1,), par=cp)[1]
             g.append(lsq_slope(means) / Lsym)
@@ -333,6 +339,7 @@ class DeputyTranscription:
         self.sc = scales(maps, self.L)
         self.vs = self.L * maps.n
         self.Ts = maps.s_per_orbit()
+        self.Td = orbit_s(maps)
         self.s0 = maps.s0
         self.s_end = self.s0 + self.H * self.Ts
         self._cp_dm = ca.DM(maps.cp_values())
@@ -348,12 +355,12 @@ class DeputyTranscription:
         return self
 
     def chief_parameters(self) -> np.ndarray:
-        """Numbers of the shared parameter block [cp_sym | L_sym | chief_imp_sym] for the bound chief."""
-        return np.concatenate([self.maps.cp_values(), [self.L], self._chief_imp])
+        """Numbers of the shared parameter block [cp_sym | L_sym | Td_sym | chief_imp_sym] for the bound chief."""
+        return np.concatenate([self.maps.cp_values(), [self.L, self.Td], self._chief_imp])
 
     def chief_parameter_symbols(self) -> ca.MX:
-        """The shared parameter block [cp_sym | L_sym | vec(chief_imp_sym)] (symbols)."""
-        return ca.vertcat(self.cp_sym, self.L_sym, *([ca.vec(self.chief_imp_sym)] if self.n_chief_imp else []))
+        """The shared parameter block [cp_sym | L_sym | Td_sym | vec(chief_imp_sym)] (symbols)."""
+        return ca.vertcat(self.cp_sym, self.L_sym, self.Td_sym, *([ca.vec(self.chief_imp_sym)] if self.n_chief_imp else []))
 
     def drift_orbits(self) -> int:
         if self.req.drift_orbits:
@@ -512,12 +519,14 @@ class ImpulsiveNLP:
             raise ValueError("joint separation constraints need fixed impulse times")
         self.eps = ca.MX.sym("eps")
         L_sym = ca.MX.sym("L")
+        Td_sym = ca.MX.sym("Td")
         first = DeputyTranscription(maps, kind, horizon_orbits, plan, requirement, spo, length_km, transcription,
-                                    max_dv_kms, sep, tag="d0", epigraph=epigraph, eps_sym=self.eps, L_sym=L_sym)
+                                    max_dv_kms, sep, tag="d0", epigraph=epigraph, eps_sym=self.eps, L_sym=L_sym,
+                                    Td_sym=Td_sym)
         self.parts = [first] + [DeputyTranscription(maps, kind, horizon_orbits, plan, requirement, spo, length_km,
                                                     transcription, max_dv_kms, sep, tag=f"d{i}", epigraph=epigraph,
                                                     eps_sym=self.eps, cp_sym=first.cp_sym, L_sym=L_sym,
-                                                    chief_imp_sym=first.chief_imp_sym)
+                                                    chief_imp_sym=first.chief_imp_sym, Td_sym=Td_sym)
                                 for i in range(1, n_deputies)]
         self.maps = maps
         self.build_maps = maps
@@ -684,14 +693,17 @@ class Flight:
     tail_t: np.ndarray         # uniform samples from t_last (whole orbits) for drift estimates
     tail_lvlh: np.ndarray
     tail_X: np.ndarray
+    tail_period: float = 0.0   # s: the orbit unit of the tail (orbit_period of the chief and model)
 
 
 def fly(model_name: str, chief: Chief, x0_lvlh, impulses: Sequence[tuple[float, np.ndarray]], t_end_s: float,
         tail_orbits: int = 2, samples_per_orbit: int = 100, rate: str = "exact") -> Flight:
     """Propagate a deputy with impulses [(t_s, dv_kms LVLH), ...] in a time-domain model (truth by
     default) with cvodes (formopt.propagate.integrate), to t_end_s and over ``tail_orbits`` whole
-    orbits after the last impulse (the window of the drift estimate). LVLH impulses are rotated to
-    ECI with the chief's LVLH axes at the impulse (:meth:`ModelMaps.apply_dv`)."""
+    orbits after the last impulse (the window of the drift estimate; its orbit is
+    :func:`formopt.periods.orbit_period` of the chief and model, ``Flight.tail_period``: perigee to
+    perigee in truth for an eccentric J2 chief). LVLH impulses are rotated to ECI with the
+    chief's LVLH axes at the impulse (:meth:`ModelMaps.apply_dv`)."""
     model = get_model(model_name, rate=rate) if model_name == "truth" else get_model(model_name)
     if model.independent != "t":
         raise ValueError("fly() integrates time-domain models")
@@ -723,10 +735,12 @@ def fly(model_name: str, chief: Chief, x0_lvlh, impulses: Sequence[tuple[float, 
     L_all = model.to_lvlh(chief, t_all, X_all)
     # tail: uniform samples over whole orbits after the last impulse
     n_tail = tail_orbits * samples_per_orbit + 1
-    tail = integrate(model, chief, X_last, t_last, t_last + tail_orbits * T, n_tail)
-    tail_t = np.linspace(t_last, t_last + tail_orbits * T, n_tail)
+    Tt = orbit_period(chief, model.has_j2)
+    tail = integrate(model, chief, X_last, t_last, t_last + tail_orbits * Tt, n_tail)
+    tail_t = np.linspace(t_last, t_last + tail_orbits * Tt, n_tail)
     return Flight(t=t_all, lvlh=L_all, X=X_all, t_last=t_last, after_last_lvlh=model.to_lvlh(chief, [t_last], X_last[None])[0],
-                  after_last_X=X_last, tail_t=tail_t, tail_lvlh=model.to_lvlh(chief, tail_t, tail), tail_X=tail)
+                  after_last_X=X_last, tail_t=tail_t, tail_lvlh=model.to_lvlh(chief, tail_t, tail), tail_X=tail,
+                  tail_period=Tt)
 
 
 __all__ = ["Requirement", "ImpulsePlan", "ImpulsiveOutcome", "DeputyTranscription", "ImpulsiveNLP", "impulsive_solver",

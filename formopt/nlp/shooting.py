@@ -13,7 +13,9 @@ Formulation (and why):
   (measured: 2-6 iterations). For the TH models the period is 2 pi in the chief's true anomaly.
 - J2 models (truth, ss, ss2): there is no exact period (the chief itself is not periodic; the
   relative orbit precesses), so closure x(NT) = x(0) has no solution in general. Instead the
-  *secular* drift is removed: with m_k the time mean of y over chief orbit k (k = 0..N-1,
+  *secular* drift is removed: with m_k the time mean of y over chief orbit k (k = 0..N-1; the
+  orbit unit is :func:`orbit_s`: perigee to perigee in truth for an eccentric J2 chief, so the
+  windows follow the chief's perigee passages instead of sliding against them,
   trapezoid rule on the RK4 nodes: spectrally accurate for the periodic part), the
   least-squares slope of m_k against k (the revolution-to-revolution change of the along-track
   mean; the same estimator as :func:`formopt.metrics.along_track_drift`, which the truth check
@@ -56,6 +58,7 @@ from typing import Optional, Sequence
 import casadi as ca
 import numpy as np
 
+from ..periods import orbit_period
 from ..propagate import integrator as cvodes_integrator
 from .ipopt import DEFAULT_SOLVER, NLPSolver, SolveResult, cached_solver, load_solver_config
 from .lvlh_sx import ModelMaps
@@ -72,6 +75,25 @@ def trapezoid_weights(n: int) -> np.ndarray:
     w = np.ones(n + 1)
     w[0] = w[-1] = 0.5
     return w / n
+
+
+def orbit_s(maps: ModelMaps) -> float:
+    """Independent-variable length of 'one orbit' in the NLPs' per-orbit measures: 2 pi for the
+    TH models (true anomaly); for time models :func:`formopt.periods.orbit_period` (the chief's
+    anomalistic period in truth for a J2 model and e >= PERIGEE_E_MIN, else the osculating
+    period at the epoch, ``ModelMaps.s_per_orbit``)."""
+    if maps.model.independent != "t":
+        return maps.s_per_orbit()
+    return orbit_period(maps.chief, maps.model.has_j2)
+
+
+def nlp_cp_values(maps: ModelMaps) -> np.ndarray:
+    """``maps.cp_values()`` with its period entry (the NLPs' ``Ts``) set to :func:`orbit_s`:
+    the shooting NLP's orbits are then perigee to perigee for an eccentric J2 chief."""
+    cp = maps.cp_values()
+    if maps.model.independent == "t":
+        cp[maps.cp_names.index("period")] = orbit_s(maps)
+    return cp
 
 
 def lsq_slope(values: Sequence) -> ca.MX:
@@ -414,12 +436,14 @@ class ShootingNLP:
         if length_km is not None:
             self.L = float(length_km)
         self.sc = scales(maps, self.L)
-        self.s_nodes = maps.s0 + maps.s_per_orbit() * np.arange(self.N * self.spo + 1) / self.spo
-        self._cp_dm = ca.DM(maps.cp_values())
-        parts = [maps.cp_values(), [self.L]]
+        self.orbit_s = orbit_s(maps)  # the unit of the horizon and of the per-orbit means
+        self.s_nodes = maps.s0 + self.orbit_s * np.arange(self.N * self.spo + 1) / self.spo
+        cpv = nlp_cp_values(maps)
+        self._cp_dm = ca.DM(cpv)
+        parts = [cpv, [self.L]]
         self._cnodes = None
         if self.transcription == "multiple" and maps.has_chief_part:
-            self._cnodes = self._chief_nodes(self.N * self.npo, self.spo // self.npo, maps.s_per_orbit() / self.npo)
+            self._cnodes = self._chief_nodes(self.N * self.npo, self.spo // self.npo, self.orbit_s / self.npo)
             if self._n_chief_nodes():
                 parts.append(np.concatenate(self._cnodes[1:]))
         self._p_chief = np.concatenate(parts)
@@ -456,7 +480,7 @@ class ShootingNLP:
     def _forward_nodes(self, z0, xg):
         maps = self.maps
         m = self.spo // self.npo
-        seg_S = maps.s_per_orbit() / self.npo
+        seg_S = self.orbit_s / self.npo
         cps = self._cnodes  # the bound chief's, as in the parameter vector
         x = np.array(xg, float).copy()
         for j, i in enumerate(self.free):
@@ -536,6 +560,6 @@ def shooting_solver(maps: ModelMaps, **kw) -> ShootingNLP:
     return nlp.bind(maps, L)
 
 
-__all__ = ["ShootingNLP", "ShootingOutcome", "shooting_solver", "Flow", "orbit_means", "lsq_slope",
+__all__ = ["ShootingNLP", "ShootingOutcome", "shooting_solver", "Flow", "orbit_means", "lsq_slope", "orbit_s", "nlp_cp_values",
            "trapezoid_weights", "scales", "chief_rk4_nodes", "structural_key", "FREE_NAMES", "SECULAR_TERMS",
            "DEFAULT_STEPS"]
