@@ -19,16 +19,18 @@ import numpy as np
 
 from . import __version__
 from .constants import ConfigError, shipped_dir
-from .io import to_json, write_outputs
+from .io import check_out_dir, one_line, to_json, write_outputs
 from .metrics import periodic_reference
 from .models import MODEL_NAMES
 from .problem import Problem, ProblemError, load_problem
 from .progress import Progress
 from .propagate import Trajectory
-from .tasks import CORRECT_METHODS, run_correct, run_propagate
+from .tasks import CORRECT_METHODS, SOLVE_FOR, IntegrationFailure, TaskFailure, native_stderr, run_correct, run_propagate
 from .verify import trajectory_metrics
 
 EXIT_OK, EXIT_FAIL, EXIT_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
+MAX_VALIDATE_LINES = 20  # formopt validate prints at most this many errors (then a count of the rest)
+MAX_WORKERS = 256
 
 
 class RunFailure(RuntimeError):
@@ -94,7 +96,7 @@ def cmd_list(args) -> int:
             kind = prob.sections.get("design", {}).get("type", "propagate")
             print(f"{p.name:<34} [{kind:<15}] {desc[:100]}")
         except ProblemError as exc:
-            print(f"{p.name:<34} [invalid] {exc}")
+            print(f"{p.name:<34} [invalid] {one_line(exc, 100)}")
     from .sweep import SweepError, load_sweep
 
     for p in sorted((folder / "sweeps").glob("*.yaml")):
@@ -102,7 +104,7 @@ def cmd_list(args) -> int:
             sw = load_sweep(p)
             print(f"{'sweeps/' + p.name:<34} [sweep {sw.task:<9}] {sw.n_cases} cases: {sw.description[:90]}")
         except SweepError as exc:
-            print(f"{'sweeps/' + p.name:<34} [invalid] {exc}")
+            print(f"{'sweeps/' + p.name:<34} [invalid] {one_line(exc, 100)}")
     return EXIT_OK
 
 
@@ -124,8 +126,11 @@ def cmd_validate(args) -> int:
 
             parse_design(p.sections["design"], p)
     except ProblemError as exc:
-        for e in exc.errors:
-            print(f"{args.file}: {e}", file=sys.stderr)
+        name = one_line(args.file, 120)
+        for e in exc.errors[:MAX_VALIDATE_LINES]:
+            print(one_line(e if e.startswith(name) else f"{name}: {e}"), file=sys.stderr)
+        if len(exc.errors) > MAX_VALIDATE_LINES:
+            print(f"{name}: ... and {len(exc.errors) - MAX_VALIDATE_LINES} more errors", file=sys.stderr)
         return EXIT_INPUT
     print(f"{args.file}: ok ({p.name}: chief a = {p.chief.a:.3f} km, e = {p.chief.e:.6f}, "
           f"{len(p.deputies)} deput{'y' if len(p.deputies) == 1 else 'ies'})")
@@ -133,7 +138,15 @@ def cmd_validate(args) -> int:
 
 
 # --------------------------------------------------------------------------- propagate
+def _report_failures(failures: list) -> None:
+    """One line on stderr for a run's failures: the first, and how many more."""
+    if failures:
+        more = f" (and {len(failures) - 1} more failure{'s' if len(failures) > 2 else ''})" if len(failures) > 1 else ""
+        print(one_line(f"formopt: failed: {failures[0]}", 400) + more, file=sys.stderr)
+
+
 def cmd_propagate(args) -> int:
+    check_out_dir(args.out)
     problem = load_problem(args.file)
     spec = problem.propagate
     model = args.model or spec.model
@@ -143,14 +156,22 @@ def cmd_propagate(args) -> int:
     res = run_propagate(problem, model, orbits, samples, args.method, args.reference, prog)
     prog.done()
     out = Terminal(args.quiet)
-    tr0 = res["deputies"][0]["traj"]
-    out(f"{problem.name}: model {res['model']} ({res['model_description'].split(' -- ')[1]})")
-    out(f"span {orbits:g} orbits = {tr0.t[-1]:.1f} s, {len(tr0.t)} samples, LVLH rate: {tr0.frame_rate}, method: {tr0.method}")
+    ok = [d for d in res["deputies"] if d["traj"] is not None]
+    tr0 = ok[0]["traj"] if ok else None
+    desc = res["model_description"].split(" -- ")
+    out(f"{problem.name}: model {res['model']} ({desc[1] if len(desc) > 1 else desc[0]})")
+    if tr0 is not None:
+        out(f"span {orbits:g} orbits = {tr0.t[-1]:.1f} s, {len(tr0.t)} samples, LVLH rate: {tr0.frame_rate}, method: {tr0.method}")
+    else:
+        out(f"span {orbits:g} orbits: every deputy failed")
     hdr = f"{'deputy':<12} {'x_km':>10} {'y_km':>10} {'z_km':>10} {'drift_m/orb':>12} {'drift@T_m/orb':>14} {'delta_km':>10} {'delta_%':>8}"
     out(hdr)
     out("-" * len(hdr))
     for d in res["deputies"]:
         m, fin = d["metrics"], d["metrics"]["final_lvlh"]
+        if d["traj"] is None:
+            out(f"{d['name']:<12} FAILED: {m.get('error')}")
+            continue
         out(f"{d['name']:<12} {fin[0]:>10.4f} {fin[1]:>10.4f} {fin[2]:>10.4f} "
             f"{fmt(m['along_track_drift_m_per_orbit'], '.2f'):>12} {fmt(m['along_track_drift_m_per_orbit_at_periods'], '.2f'):>14} "
             f"{fmt(m.get('drift_index_km'), '.4f'):>10} {fmt(m.get('drift_index_pct'), '.3f'):>8}")
@@ -158,35 +179,44 @@ def cmd_propagate(args) -> int:
         " delta: drift index (Sengupta Eq. 50) vs the first orbit (closed) repeated")
     if args.reference:
         for d in res["deputies"]:
+            if not d["metrics"].get("max_error_vs_reference_km"):
+                continue
             ex, ey, ez = d["metrics"]["max_error_vs_reference_km"]
             out(f"{d['name']}: max |{res['model']} - {args.reference}| per axis: x {ex:.4f} km, y {ey:.4f} km, z {ez:.4f} km")
     doc = {
         "problem": res["problem"], "model": res["model"], "model_description": res["model_description"],
         "units": {"t_s": "s", "lvlh": "km, km/s (chief LVLH: x radial, y along-track, z normal)"},
-        "lvlh_frame_rate": tr0.frame_rate, "t_s": tr0.t,
-        "deputies": [{"name": d["name"], "lvlh": d["traj"].lvlh, "metrics": d["metrics"],
-                      **({"f_rad": d["traj"].f} if d["traj"].f is not None else {})} for d in res["deputies"]],
+        "lvlh_frame_rate": tr0.frame_rate if tr0 is not None else None, "t_s": tr0.t if tr0 is not None else None,
+        "status": res["status"], "failures": res["failures"],
+        "deputies": [{"name": d["name"], "lvlh": d["traj"].lvlh if d["traj"] is not None else None, "metrics": d["metrics"],
+                      **({"f_rad": d["traj"].f} if d["traj"] is not None and d["traj"].f is not None else {})}
+                     for d in res["deputies"]],
     }
     figures = {}
-    if args.out and not args.no_plots:
+    if args.out and not args.no_plots and ok:
         plots = _plots()
         ref_name = f"the {args.reference} model" if args.reference else "each trajectory's own first orbit (closed) repeated"
-        series = [{"label": d["name"], "lvlh": d["traj"].lvlh} for d in res["deputies"]]
+        series = [{"label": d["name"], "lvlh": d["traj"].lvlh} for d in ok]
         errs = [_error_series(d["name"], d["traj"], d["reference_traj"].lvlh if d["reference_traj"] is not None else None,
-                              d["metrics"]["along_track_drift_m_per_orbit"]) for d in res["deputies"]]
+                              d["metrics"]["along_track_drift_m_per_orbit"]) for d in ok
+                if not (args.reference and d["reference_traj"] is None)]
         figures = {
             "orbit.png": lambda p: plots.orbit_figure(p, series, f"{problem.name}: {res['model']}, {orbits:g} orbits (LVLH, km)"),
             "errors.png": lambda p: plots.errors_figure(p, errs, f"{problem.name}: {res['model']} position minus {ref_name}"),
         }
     sections = [("Model", res["model_description"])]
+    for f in res["failures"]:
+        out(f"FAILED: {f}")
     emit(args, out, problem, "propagate", doc, figures, sections)
-    return EXIT_OK
+    _report_failures(res["failures"])
+    return EXIT_FAIL if res["failures"] else EXIT_OK
 
 
 # --------------------------------------------------------------------------- correct
 def cmd_correct(args) -> int:
     from .corrections import DERIVED_FOR, EQUATIONS
 
+    check_out_dir(args.out)
     problem = load_problem(args.file)
     model = DERIVED_FOR[args.method]
     plot = bool(args.out) and not args.no_plots
@@ -216,8 +246,12 @@ def cmd_correct(args) -> int:
             out(f"  verify over {args.verify_orbits:g} orbits  {'model':<10} {'state':<7} {'drift_m/orb':>12} {'drift@T_m/orb':>14} {'delta_%':>9}")
             for mname, m in e["verify"].items():
                 for label, mm in (("before", m["before"]), ("after", m)):
-                    out(f"  {'':<26}{mname:<10} {label:<7} {fmt(mm['along_track_drift_m_per_orbit'], '.3f'):>12} "
-                        f"{fmt(mm['along_track_drift_m_per_orbit_at_periods'], '.3f'):>14} {fmt(mm.get('drift_index_pct'), '.3f'):>9}")
+                    if mm.get("failed"):
+                        out(f"  {'':<26}{mname:<10} {label:<7} FAILED: {mm.get('reason')} "
+                            f"(t = {fmt(mm.get('failed_at_t_s'), '.0f')} s)")
+                        continue
+                    out(f"  {'':<26}{mname:<10} {label:<7} {fmt(mm.get('along_track_drift_m_per_orbit'), '.3f'):>12} "
+                        f"{fmt(mm.get('along_track_drift_m_per_orbit_at_periods'), '.3f'):>14} {fmt(mm.get('drift_index_pct'), '.3f'):>9}")
     doc = {"method": args.method, "equations": EQUATIONS[args.method], "model_derived_for": model, "problem": problem.name,
            "units": "LVLH km, km/s at the problem's epoch (or after --at-orbits of coasting)",
            "at_orbits": args.at_orbits, "lvlh_frame_rate": problem.frame_rate, "deputies": [e for e, _ in deps]}
@@ -226,10 +260,13 @@ def cmd_correct(args) -> int:
         plots = _plots()
         series, errs = [], []
         for e, tj in deps:
-            series.append({"label": f"{e['name']} corrected ({args.method})", "lvlh": tj[("truth", "after")].lvlh})
-            series.append({"label": f"{e['name']} before", "lvlh": tj[("truth", "before")].lvlh, "style": "--"})
+            tj = tj or {}
+            if ("truth", "after") in tj:
+                series.append({"label": f"{e['name']} corrected ({args.method})", "lvlh": tj[("truth", "after")].lvlh})
+            if ("truth", "before") in tj:
+                series.append({"label": f"{e['name']} before", "lvlh": tj[("truth", "before")].lvlh, "style": "--"})
             for label, style in (("after", "-"), ("before", "--")):
-                if (model, label) not in tj:  # the method's model failed to propagate (reported in verify)
+                if (model, label) not in tj or ("truth", label) not in tj:  # a failed propagation (reported in verify)
                     continue
                 tt, tm = tj[("truth", label)], tj[(model, label)]
                 drift = trajectory_metrics(tt, problem.chief)["along_track_drift_m_per_orbit"]
@@ -240,8 +277,15 @@ def cmd_correct(args) -> int:
         }
     sections = [("Method", f"`{args.method}`: {EQUATIONS[args.method]}; derived for the `{model}` model. "
                            f"Verification in `truth` (two-body + J2, LVLH rate `{problem.frame_rate}`) and in `{model}`.")]
+    failures = [f for e, _ in deps for f in e.get("failures", [])] if args.verify_orbits else []
+    doc["status"], doc["failures"] = ("failed" if failures else "ok"), failures
+    for f in failures:
+        out(f"FAILED: {f}")
+    if plot and not series:
+        figures = {}
     emit(args, out, problem, "correct", doc, figures, sections)
-    return EXIT_OK
+    _report_failures(failures)
+    return EXIT_FAIL if failures else EXIT_OK
 
 
 # --------------------------------------------------------------------------- solve / compare
@@ -257,8 +301,12 @@ def _flights(problem: Problem, res: dict):
     out = []
     for d in res["deputies"]:
         imps = [(i["t_s"], np.asarray(i["dv_mps"]) * 1e-3) for i in d.get("impulses", [])]
-        fl = fly("truth", problem.chief, d["initial_lvlh"], imps, span * T, tail_orbits=3, samples_per_orbit=spo,
-                 rate=problem.frame_rate)
+        try:
+            with native_stderr([]):
+                fl = fly("truth", problem.chief, d["initial_lvlh"], imps, span * T, tail_orbits=3, samples_per_orbit=spo,
+                         rate=problem.frame_rate)
+        except (RuntimeError, ArithmeticError, ValueError):  # reported by the truth check already; no figure
+            continue
         out.append((d["name"], fl))
     return out
 
@@ -342,6 +390,7 @@ def _solve_lines(out: Terminal, res: dict) -> None:
 def _run_design(args, command: str) -> int:
     from .design import compare_problem, solve_problem
 
+    check_out_dir(args.out)
     problem = load_problem(args.file)
     if "design" not in problem.sections:
         raise ConfigError("design: missing (the problem has no design section to solve)")
@@ -383,10 +432,12 @@ def cmd_compare(args) -> int:
 def cmd_sweep(args) -> int:
     from .sweep import SweepInterrupted, load_sweep, run_sweep
 
-    if args.workers is not None and args.workers < 1:
-        raise ConfigError(f"--workers: expected an integer >= 1, got {args.workers}")
+    if args.workers is not None and not 1 <= args.workers <= MAX_WORKERS:
+        raise ConfigError(f"--workers: expected an integer in [1, {MAX_WORKERS}], got {args.workers}")
+    check_out_dir(args.out)
     spec = load_sweep(args.file)
     out_dir = Path(args.out) if args.out else Path("out") / "sweeps" / spec.name
+    check_out_dir(out_dir)
     out = Terminal(args.quiet)
     try:
         summary = run_sweep(spec, out_dir, args.workers, args.scheduler, quiet=args.quiet, retry_failed=args.retry_failed,
@@ -404,17 +455,25 @@ def cmd_sweep(args) -> int:
     for f in summary["failures"][:5]:
         out(f"  case {f['case']}: {f['status']}: {f['error']}")
     out(f"wrote {out_dir}/: cases.csv, summary.json" + "".join(f", {n}" for n in summary["figures"]))
-    return EXIT_OK if summary["status"] == "ok" else EXIT_FAIL
+    if summary["status"] != "ok":
+        bad = {k: v for k, v in summary["by_status"].items() if k != "ok"}
+        first = summary["failures"][0] if summary["failures"] else None
+        print(one_line(f"formopt: failed: {spec.name}: {sum(bad.values())} of {summary['cases']} cases did not end ok ("
+                       + ", ".join(f"{k} {v}" for k, v in sorted(bad.items())) + ")"
+                       + (f"; first: case {first['case']}: {first['status']}: {first['error']}" if first else ""), 400),
+              file=sys.stderr)
+        return EXIT_FAIL
+    return EXIT_OK
 
 
 # --------------------------------------------------------------------------- parser
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="formopt", description="Spacecraft formation design and optimization.")
+    ap = _Parser(prog="formopt", description="Spacecraft formation design and optimization.")
     ap.add_argument("--version", action="version", version=f"formopt {__version__}")
-    common = argparse.ArgumentParser(add_help=False)
+    common = _Parser(add_help=False)
     common.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
     common.add_argument("-v", "--verbose", action="store_true", help="show Ipopt's own log")
-    outp = argparse.ArgumentParser(add_help=False)
+    outp = _Parser(add_help=False)
     outp.add_argument("--out", help="write result.json, figures and summary.md to DIR (all or nothing)")
     outp.add_argument("--no-plots", action="store_true", help="skip the figures")
     sub = ap.add_subparsers(dest="command", required=True)
@@ -443,7 +502,7 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("file")
     c.add_argument("--method", required=True, choices=CORRECT_METHODS)
     c.add_argument("--verify-orbits", type=float, help="propagate before/after in truth and in the method's model")
-    c.add_argument("--solve-for", choices=["x", "y", "z", "vx", "vy", "vz"],
+    c.add_argument("--solve-for", choices=SOLVE_FOR,
                    help="energy: solve the matching condition for this component (all real roots)")
     c.add_argument("--at-orbits", type=float, default=0.0, help="coast this many orbits in truth before correcting")
     c.add_argument("--mean-orbit-term", action="store_true", help="ss: include Example 5's mean-orbit J2 term")
@@ -468,17 +527,50 @@ def build_parser() -> argparse.ArgumentParser:
     return ap
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors (no usage block): ``formopt: error: ...``, exit code 2."""
+
+    def error(self, message):
+        self.exit(EXIT_INPUT, one_line(f"formopt: error: {self.prog}: {message}", 400) + "\n")
+
+
 def main(argv=None) -> int:
-    argv = list(sys.argv[1:] if argv is None else argv)
-    args = build_parser().parse_args(argv)
-    args.argv_rest = argv[1:] if argv else []
+    """The ``formopt`` command. Never lets a Python traceback reach the user: bad input -> one line,
+    exit code 2; a run that failed -> one line, exit code 1; anything unexpected -> one line
+    "internal error: ... (please report)", exit code 1 (``FORMOPT_DEBUG=1`` re-raises it)."""
     try:
+        argv = list(sys.argv[1:] if argv is None else argv)
+        args = build_parser().parse_args(argv)
+        args.argv_rest = argv[1:] if argv else []
         return args.func(args)
+    except SystemExit:
+        raise
     except ConfigError as exc:
-        print(f"formopt: error: {exc}", file=sys.stderr)
+        print(one_line(f"formopt: error: {exc}", 400), file=sys.stderr)
         return EXIT_INPUT
-    except RunFailure as exc:
-        print(f"formopt: failed: {exc}", file=sys.stderr)
+    except (RunFailure, TaskFailure, IntegrationFailure) as exc:
+        print(one_line(f"formopt: failed: {exc}", 400), file=sys.stderr)
+        return EXIT_FAIL
+    except KeyboardInterrupt:
+        print("formopt: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except MemoryError:
+        print("formopt: failed: out of memory", file=sys.stderr)
+        return EXIT_FAIL
+    except BrokenPipeError:  # e.g. formopt show x | head
+        try:
+            sys.stdout = open(os.devnull, "w")
+        except OSError:  # pragma: no cover
+            pass
+        return EXIT_FAIL
+    except OSError as exc:
+        where = f": {one_line(exc.filename, 120)}" if getattr(exc, "filename", None) else ""
+        print(one_line(f"formopt: failed: {exc.strerror or type(exc).__name__}{where}", 400), file=sys.stderr)
+        return EXIT_FAIL
+    except Exception as exc:  # noqa: BLE001 - the last guard: never a traceback
+        if os.environ.get("FORMOPT_DEBUG"):
+            raise
+        print(one_line(f"formopt: internal error: {type(exc).__name__}: {exc} (please report)", 400), file=sys.stderr)
         return EXIT_FAIL
 
 

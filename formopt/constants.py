@@ -11,7 +11,7 @@ from functools import lru_cache
 from importlib import resources
 from pathlib import Path
 
-import yaml
+import math
 
 DEFAULT_BODY = "earth_jgm2"
 BODY_KEYS = {"name", "mu_km3_s2", "re_km", "j2"}
@@ -61,38 +61,92 @@ def body_from_mapping(data: dict, where: str = "body") -> Body:
             raise ConfigError(f"{where}.{key}: missing")
         val = data[key]
         if isinstance(val, bool) or not isinstance(val, (int, float)):
-            raise ConfigError(f"{where}.{key}: expected a number, got {val!r}")
-        if lo is not None and not val > lo:
-            raise ConfigError(f"{where}.{key}: expected > {lo:g}, got {val!r}")
-        out[key] = float(val)
-    unknown = set(data) - BODY_KEYS
+            raise ConfigError(f"{where}.{key}: expected a number, got {_short(val)}")
+        try:
+            fval = float(val)
+        except OverflowError:
+            fval = math.inf
+        if not math.isfinite(fval):
+            raise ConfigError(f"{where}.{key}: expected a finite number, got {_short(val)}")
+        if lo is not None and not fval > lo:
+            raise ConfigError(f"{where}.{key}: expected > {lo:g}, got {_short(val)}")
+        out[key] = fval
+    unknown = sorted(str(k) for k in data if k not in BODY_KEYS)
     if unknown:
-        raise ConfigError(f"{where}.{sorted(unknown)[0]}: unknown field (allowed: name, mu_km3_s2, re_km, j2)")
-    return Body(name=str(data.get("name", "inline")), mu=out["mu_km3_s2"], re=out["re_km"], j2=out["j2"])
+        raise ConfigError(f"{where}.{_short(unknown[0], 40)}: unknown field (allowed: name, mu_km3_s2, re_km, j2)")
+    if abs(out["j2"]) >= 1.0:
+        raise ConfigError(f"{where}.j2: expected |j2| < 1 (a small zonal term), got {out['j2']:g}")
+    name = data.get("name", "inline")
+    if not isinstance(name, str):
+        raise ConfigError(f"{where}.name: expected a string, got {_short(name)}")
+    return Body(name=name, mu=out["mu_km3_s2"], re=out["re_km"], j2=out["j2"])
+
+
+def _short(v, n: int = 60) -> str:
+    s = " ".join(repr(v).split())
+    return s if len(s) <= n else s[: n - 4] + " ..."
 
 
 @lru_cache(maxsize=None)
 def load_body(name: str = DEFAULT_BODY) -> Body:
     """Load a shipped body config by name (e.g. ``earth_jgm2``) or from a YAML path."""
-    path = Path(name)
-    if not path.suffix:
+    from .io import load_yaml
+
+    ok = isinstance(name, str) and 0 < len(name) <= 255 and "\0" not in name
+    path = Path(name) if ok else None
+    if path is not None and not path.suffix:
         path = configs_dir() / f"{name}.yaml"
-    if not path.is_file():
+    if path is None or not path.is_file():
         avail = sorted(p.stem for p in configs_dir().glob("*.yaml") if _is_body(p))
-        raise ConfigError(f"body: unknown config {name!r} (available: {', '.join(avail)})")
-    with open(path) as fh:
-        data = yaml.safe_load(fh)
-    return body_from_mapping(data, where=f"body[{path.name}]")
+        raise ConfigError(f"body: unknown config {_short(name)} (available: {', '.join(avail)})")
+    data = load_yaml(path, "body config")
+    return body_from_mapping(data, where=f"body[{_short(path.name, 40)}]")
 
 
 def _is_body(path: Path) -> bool:
+    from .io import load_yaml
+
     try:
-        with open(path) as fh:
-            return "mu_km3_s2" in (yaml.safe_load(fh) or {})
-    except Exception:
+        data = load_yaml(path, "config")
+        return isinstance(data, dict) and "mu_km3_s2" in data
+    except ConfigError:
         return False
 
 
 def earth() -> Body:
     """The default body (``earth_jgm2``)."""
     return load_body(DEFAULT_BODY)
+
+
+# --------------------------------------------------------------------------- documented size limits
+# The one place the sizes formopt accepts are defined; ``formopt validate`` and every command's
+# flags check them before any work, and docs/schema.md lists them (generated from formopt/schema.py).
+MAX_FILE_BYTES = 1_000_000        # a problem, sweep or config YAML file
+MAX_YAML_DEPTH = 40               # nesting levels of mappings / lists in one YAML file
+MAX_YAML_NODES = 200_000          # scalars + collections after alias expansion (alias bombs)
+MAX_ORBITS = 1000.0               # propagate.orbits, --orbits, --verify-orbits, --at-orbits, design.verify_orbits
+MAX_SAMPLES_PER_ORBIT = 20_000    # propagate.samples, --samples
+MAX_SAMPLES_TOTAL = 2_000_000     # orbits x samples per orbit of one propagation (memory: ~100 B per sample)
+MAX_DEPUTIES = 1000               # deputies of one problem
+MAX_HORIZON_ORBITS = 200.0        # design.horizon_orbits (NLP size)
+MAX_STEPS_PER_ORBIT = 5000        # design.steps_per_orbit
+MAX_NLP_STEPS = 50_000            # design.horizon_orbits x steps_per_orbit (NLP size: memory)
+MAX_IMPULSES = 200                # design.impulses.count
+MAX_SWEEP_CASES = 1_000_000       # grid cases x (Monte Carlo n or 1) of one sweep file
+MAX_MESSAGE_CHARS = 300           # an error message is cut to this many characters (one line)
+
+LIMITS = {
+    "MAX_FILE_BYTES": (MAX_FILE_BYTES, "bytes of one problem, sweep or config YAML file"),
+    "MAX_YAML_DEPTH": (MAX_YAML_DEPTH, "nesting levels of mappings and lists in one YAML file"),
+    "MAX_YAML_NODES": (MAX_YAML_NODES, "YAML nodes after alias expansion (refuses alias bombs)"),
+    "MAX_ORBITS": (MAX_ORBITS, "orbits of one propagation: propagate.orbits, --orbits, --verify-orbits, --at-orbits, "
+                               "design.verify_orbits"),
+    "MAX_SAMPLES_PER_ORBIT": (MAX_SAMPLES_PER_ORBIT, "propagate.samples, --samples"),
+    "MAX_SAMPLES_TOTAL": (MAX_SAMPLES_TOTAL, "orbits x samples per orbit of one propagation"),
+    "MAX_DEPUTIES": (MAX_DEPUTIES, "deputies of one problem"),
+    "MAX_HORIZON_ORBITS": (MAX_HORIZON_ORBITS, "design.horizon_orbits"),
+    "MAX_STEPS_PER_ORBIT": (MAX_STEPS_PER_ORBIT, "design.steps_per_orbit"),
+    "MAX_NLP_STEPS": (MAX_NLP_STEPS, "design.horizon_orbits x steps per orbit (NLP size)"),
+    "MAX_IMPULSES": (MAX_IMPULSES, "design.impulses.count"),
+    "MAX_SWEEP_CASES": (MAX_SWEEP_CASES, "cases of one sweep file (grid cases x Monte Carlo n)"),
+}

@@ -70,7 +70,8 @@ from typing import Any, Callable, Optional
 
 import numpy as np
 
-from .constants import ConfigError
+from .constants import (MAX_HORIZON_ORBITS, MAX_IMPULSES, MAX_NLP_STEPS, MAX_ORBITS, MAX_STEPS_PER_ORBIT, ConfigError)
+from .io import short
 from .elements import Chief
 from .metrics import along_track_drift, energy_mismatch
 from .models import MODEL_NAMES, get_model
@@ -78,7 +79,7 @@ from .nlp.ipopt import DEFAULT_SOLVER, build_count, load_solver_config
 from .nlp.keeping import ImpulsePlan, Requirement, fly, impulsive_solver
 from .nlp.lvlh_sx import ModelMaps
 from .nlp.shooting import DEFAULT_STEPS, FREE_NAMES, SECULAR_TERMS, shooting_solver
-from .problem import Problem, ProblemError, _Collector, _state_block
+from .problem import Problem, ProblemError, _Collector, _state_block, finite_float
 from .verify import verify_in_truth
 
 TYPES = ("shooting", "keeping", "reconfiguration")
@@ -86,6 +87,13 @@ KEEP_REQUIREMENTS = ("energy_match", "no_drift", "box")
 J2_MODELS = ("truth", "ss", "ss2")
 DEFAULT_WARM = {"hcw": "hcw", "hcw2": "vaddi", "nonlinear": "energy", "th": "th", "th2": "sengupta",
                 "ss": "ss", "ss2": "ss", "truth": "ss"}
+def _warm_start_methods() -> tuple:
+    from .corrections import METHODS
+
+    return tuple(METHODS)
+
+
+WARM_START_METHODS = _warm_start_methods()  # formopt.corrections.METHODS: the analytical corrections
 DESIGN_KEYS = {
     "type", "model", "warm_start", "horizon_orbits", "impulses", "requirement", "target", "targets", "free",
     "min_separation_km", "solver", "objective", "weights", "secular", "closure", "transcription", "integrator",
@@ -143,8 +151,8 @@ class _C(_Collector):
         if key not in d:
             return default
         v = d[key]
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-            self.add(f"{path}.{key}", f"expected a number, got {v!r}")
+        if finite_float(v) is None:
+            self.add(f"{path}.{key}", f"expected a finite number, got {short(v)}")
             return default
         if lo is not None and (v < lo or (lo_open and v == lo)):
             self.add(f"{path}.{key}", f"expected a number {'>' if lo_open else '>='} {lo:g}, got {v!r}")
@@ -154,12 +162,15 @@ class _C(_Collector):
             return default
         return float(v)
 
-    def integer(self, d, key, path, lo=1, default=None):
+    def integer(self, d, key, path, lo=1, default=None, hi=None):
         if key not in d:
             return default
         v = d[key]
         if isinstance(v, bool) or not isinstance(v, int) or v < lo:
-            self.add(f"{path}.{key}", f"expected an integer >= {lo}, got {v!r}")
+            self.add(f"{path}.{key}", f"expected an integer >= {lo}, got {short(v)}")
+            return default
+        if hi is not None and v > hi:
+            self.add(f"{path}.{key}", f"expected an integer <= {hi} (documented limit), got {short(v)}")
             return default
         return int(v)
 
@@ -167,8 +178,8 @@ class _C(_Collector):
         if key not in d:
             return default
         v = d[key]
-        if v not in options:
-            self.add(f"{path}.{key}", f"expected one of {', '.join(options)}, got {v!r}")
+        if not isinstance(v, str) or v not in options:
+            self.add(f"{path}.{key}", f"expected one of {', '.join(options)}, got {short(v)}")
             return default
         return v
 
@@ -177,7 +188,7 @@ class _C(_Collector):
             return default
         v = d[key]
         if not isinstance(v, bool):
-            self.add(f"{path}.{key}", f"expected true or false, got {v!r}")
+            self.add(f"{path}.{key}", f"expected true or false, got {short(v)}")
             return default
         return v
 
@@ -208,8 +219,8 @@ def parse_design(raw: Any, problem: Optional[Problem] = None) -> DesignSpec:
         raise ProblemError([f"{P}: expected a mapping, got {type(raw).__name__}"])
     c.unknown(raw, DESIGN_KEYS, P)
     typ = raw.get("type")
-    if typ not in TYPES:
-        c.add(f"{P}.type", "missing" if typ is None else f"expected one of {', '.join(TYPES)}, got {typ!r}")
+    if not isinstance(typ, str) or typ not in TYPES:
+        c.add(f"{P}.type", "missing" if typ is None else f"expected one of {', '.join(TYPES)}, got {short(typ)}")
         raise ProblemError(c.errors)
     model = c.choice(raw, "model", P, MODEL_NAMES, "truth")
     spec = DesignSpec(type=typ, model=model)
@@ -220,29 +231,29 @@ def parse_design(raw: Any, problem: Optional[Problem] = None) -> DesignSpec:
         ws = raw["warm_start"]
         if ws is None or ws is False or ws == "none":
             spec.warm_start = None
-        elif isinstance(ws, str) and ws:
+        elif isinstance(ws, str) and ws in WARM_START_METHODS:
             spec.warm_start = ws
         else:
-            c.add(f"{P}.warm_start", f"expected an analytical method name or none, got {ws!r}")
+            c.add(f"{P}.warm_start", f"expected one of {', '.join(WARM_START_METHODS)} or none, got {short(ws)}")
         spec.warm_start_given = True
     else:
         spec.warm_start = DEFAULT_WARM.get(model)
     # solver
     spec.solver = raw.get("solver", DEFAULT_SOLVER)
     if not isinstance(spec.solver, str):
-        c.add(f"{P}.solver", f"expected a solver config name, got {spec.solver!r}")
+        c.add(f"{P}.solver", f"expected a solver config name, got {short(spec.solver)}")
         spec.solver = DEFAULT_SOLVER
     else:
         try:
             load_solver_config(spec.solver)
         except ConfigError as exc:
             c.errors.append(str(exc))
-    spec.steps_per_orbit = c.integer(raw, "steps_per_orbit", P, lo=8)
+    spec.steps_per_orbit = c.integer(raw, "steps_per_orbit", P, lo=8, hi=MAX_STEPS_PER_ORBIT)
     spec.length_km = c.number(raw, "length_km", P, lo=0.0, lo_open=True)
     spec.transcription = c.choice(raw, "transcription", P, ("single", "multiple"), "single")
     spec.joint = c.boolean(raw, "joint", P, False)
     spec.min_separation_km = c.number(raw, "min_separation_km", P, lo=0.0)
-    spec.separation_samples_per_orbit = c.integer(raw, "separation_samples_per_orbit", P, lo=1, default=20)
+    spec.separation_samples_per_orbit = c.integer(raw, "separation_samples_per_orbit", P, lo=1, default=20, hi=MAX_STEPS_PER_ORBIT)
     tc = raw.get("truth_check", {})
     if not isinstance(tc, dict):
         c.add(f"{P}.truth_check", "expected a mapping {drift_m_per_orbit, position_km}")
@@ -254,7 +265,11 @@ def parse_design(raw: Any, problem: Optional[Problem] = None) -> DesignSpec:
     default_h = {"shooting": 1.0 if keplerian else 2.0}.get(typ)
     if "horizon_orbits" not in raw and default_h is None:
         c.add(f"{P}.horizon_orbits", "missing (chief periods of the keeping / reconfiguration window)")
-    spec.horizon_orbits = c.number(raw, "horizon_orbits", P, lo=0.0, lo_open=True, default=default_h or 1.0)
+    spec.horizon_orbits = c.number(raw, "horizon_orbits", P, lo=0.0, lo_open=True, hi=MAX_HORIZON_ORBITS, default=default_h or 1.0)
+    spo_nlp = spec.steps_per_orbit or DEFAULT_STEPS.get(model, 200)
+    if spec.horizon_orbits * spo_nlp > MAX_NLP_STEPS:
+        c.add(f"{P}.horizon_orbits", f"horizon_orbits x steps_per_orbit = {spec.horizon_orbits * spo_nlp:.6g} steps: at most "
+                                     f"{MAX_NLP_STEPS} (MAX_NLP_STEPS)")
     names = [d.name for d in problem.deputies] if problem is not None else []
     if typ == "shooting":
         _parse_shooting(c, raw, spec, keplerian)
@@ -277,8 +292,9 @@ def _parse_shooting(c: _C, raw, spec: DesignSpec, keplerian: bool) -> None:
     elif not keplerian and spec.horizon_orbits < 2:
         c.add(f"{P}.horizon_orbits", f"J2 models need >= 2 orbits (slope of per-orbit means), got {spec.horizon_orbits:g}")
     free = raw.get("free", list(spec.free))
-    if not isinstance(free, list) or not free or any(f not in FREE_NAMES for f in free) or len(set(free)) != len(free):
-        c.add(f"{P}.free", f"expected a non-empty list of distinct components from {', '.join(FREE_NAMES)}, got {free!r}")
+    if (not isinstance(free, list) or not free or any(not isinstance(f, str) or f not in FREE_NAMES for f in free)
+            or len(set(free)) != len(free)):
+        c.add(f"{P}.free", f"expected a non-empty list of distinct components from {', '.join(FREE_NAMES)}, got {short(free)}")
         free = ["vy"]
     spec.free = tuple(free)
     spec.objective = c.choice(raw, "objective", P, ("geometry", "insertion_dv"), "geometry")
@@ -286,13 +302,14 @@ def _parse_shooting(c: _C, raw, spec: DesignSpec, keplerian: bool) -> None:
         c.add(f"{P}.free", f"objective insertion_dv changes velocities only, got position components in {list(spec.free)}")
     if "weights" in raw:
         w = raw["weights"]
-        if not isinstance(w, list) or len(w) != 6 or any(isinstance(a, bool) or not isinstance(a, (int, float)) or a <= 0 for a in w):
-            c.add(f"{P}.weights", f"expected 6 positive numbers (x, y, z, vx, vy, vz), got {w!r}")
+        if not isinstance(w, list) or len(w) != 6 or any(finite_float(a) is None or a <= 0 for a in w):
+            c.add(f"{P}.weights", f"expected 6 positive numbers (finite; x, y, z, vx, vy, vz), got {short(w)}")
         else:
             spec.weights = tuple(float(a) for a in w)
     sec = raw.get("secular", list(spec.secular))
-    if not isinstance(sec, list) or not sec or any(s not in SECULAR_TERMS for s in sec) or len(set(sec)) != len(sec):
-        c.add(f"{P}.secular", f"expected a non-empty list from {', '.join(SECULAR_TERMS)}, got {sec!r}")
+    if (not isinstance(sec, list) or not sec or any(not isinstance(s, str) or s not in SECULAR_TERMS for s in sec)
+            or len(set(sec)) != len(sec)):
+        c.add(f"{P}.secular", f"expected a non-empty list from {', '.join(SECULAR_TERMS)}, got {short(sec)}")
     else:
         spec.secular = tuple(sec)
         if not keplerian and len(sec) > len(spec.free):
@@ -303,11 +320,11 @@ def _parse_shooting(c: _C, raw, spec: DesignSpec, keplerian: bool) -> None:
     spec.integrator = c.choice(raw, "integrator", P, ("rk4", "cvodes"), "rk4")
     if spec.integrator == "cvodes" and spec.transcription != "single":
         c.add(f"{P}.integrator", "cvodes is offered with single shooting only")
-    spec.nodes_per_orbit = c.integer(raw, "nodes_per_orbit", P, lo=1, default=1)
+    spec.nodes_per_orbit = c.integer(raw, "nodes_per_orbit", P, lo=1, default=1, hi=MAX_STEPS_PER_ORBIT)
     spo = spec.steps_per_orbit or DEFAULT_STEPS.get(spec.model, 200)
     if spo % spec.nodes_per_orbit:
         c.add(f"{P}.nodes_per_orbit", f"must divide steps_per_orbit ({spo}), got {spec.nodes_per_orbit}")
-    spec.verify_orbits = c.number(raw, "verify_orbits", P, lo=2.0, default=max(10.0, spec.horizon_orbits))
+    spec.verify_orbits = c.number(raw, "verify_orbits", P, lo=2.0, hi=MAX_ORBITS, default=max(10.0, spec.horizon_orbits))
     spec.compare_warm_start = c.boolean(raw, "compare_warm_start", P, True)
     for k in ("target", "targets"):
         if k in raw:
@@ -330,7 +347,7 @@ def _parse_impulsive(c: _C, raw, spec: DesignSpec, keplerian: bool, names: list)
         c.unknown(imp, {"count", "times_orbits", "free_times", "window_orbits", "min_gap_orbits"}, Q)
         if "count" not in imp:
             c.add(f"{Q}.count", "missing")
-        count = c.integer(imp, "count", Q, lo=1)
+        count = c.integer(imp, "count", Q, lo=1, hi=MAX_IMPULSES)
         free = c.boolean(imp, "free_times", Q, False)
         times = imp.get("times_orbits")
         plan = None
@@ -340,21 +357,21 @@ def _parse_impulsive(c: _C, raw, spec: DesignSpec, keplerian: bool, names: list)
             elif not free and times is None:
                 c.add(f"{Q}.times_orbits", "missing (or set free_times: true)")
             elif not free:
-                if not isinstance(times, list) or len(times) != count or any(isinstance(t, bool) or not isinstance(t, (int, float)) for t in times):
-                    c.add(f"{Q}.times_orbits", f"expected {count} numbers (one per impulse), got {times!r}")
+                if not isinstance(times, list) or len(times) != count or any(finite_float(t) is None for t in times):
+                    c.add(f"{Q}.times_orbits", f"expected {count} numbers (finite, one per impulse), got {short(times)}")
                 elif any(t < 0 or t > H for t in times):
-                    c.add(f"{Q}.times_orbits", f"expected times inside [0, horizon_orbits = {H:g}], got {times!r}")
+                    c.add(f"{Q}.times_orbits", f"expected times inside [0, horizon_orbits = {H:g}], got {short(times)}")
                 elif any(b < a for a, b in zip(times, times[1:])):
-                    c.add(f"{Q}.times_orbits", f"expected non-decreasing times, got {times!r}")
+                    c.add(f"{Q}.times_orbits", f"expected non-decreasing times, got {short(times)}")
                 elif len(set(times)) != len(times):
-                    c.add(f"{Q}.times_orbits", f"two impulses at the same time, got {times!r} (merge them)")
+                    c.add(f"{Q}.times_orbits", f"two impulses at the same time, got {short(times)} (merge them)")
                 else:
                     plan = ImpulsePlan(count=count, times_orbits=[float(t) for t in times])
             else:
                 win = imp.get("window_orbits", [0.0, H])
-                if (not isinstance(win, list) or len(win) != 2 or any(isinstance(t, bool) or not isinstance(t, (int, float)) for t in win)
+                if (not isinstance(win, list) or len(win) != 2 or any(finite_float(t) is None for t in win)
                         or not 0 <= win[0] < win[1] <= H):
-                    c.add(f"{Q}.window_orbits", f"expected [t_min, t_max] with 0 <= t_min < t_max <= {H:g}, got {win!r}")
+                    c.add(f"{Q}.window_orbits", f"expected [t_min, t_max] with 0 <= t_min < t_max <= {H:g}, got {short(win)}")
                     win = [0.0, H]
                 gap = c.number(imp, "min_gap_orbits", Q, lo=0.0, default=0.0)
                 if gap * (count - 1) > win[1] - win[0]:
@@ -372,8 +389,8 @@ def _parse_impulsive(c: _C, raw, spec: DesignSpec, keplerian: bool, names: list)
             Q = f"{P}.requirement"
             c.unknown(req, {"type", "tolerance_km", "samples_per_orbit", "from_orbits", "drift_orbits"}, Q)
             rt = req.get("type")
-            if rt not in KEEP_REQUIREMENTS:
-                c.add(f"{Q}.type", "missing" if rt is None else f"expected one of {', '.join(KEEP_REQUIREMENTS)}, got {rt!r}")
+            if not isinstance(rt, str) or rt not in KEEP_REQUIREMENTS:
+                c.add(f"{Q}.type", "missing" if rt is None else f"expected one of {', '.join(KEEP_REQUIREMENTS)}, got {short(rt)}")
             else:
                 r = Requirement(type=rt)
                 if rt == "energy_match" and not keplerian:
@@ -383,7 +400,7 @@ def _parse_impulsive(c: _C, raw, spec: DesignSpec, keplerian: bool, names: list)
                     if "tolerance_km" not in req:
                         c.add(f"{Q}.tolerance_km", "missing (box half-size, km)")
                     r.tolerance_km = c.number(req, "tolerance_km", Q, lo=0.0, lo_open=True, default=1.0)
-                    r.samples_per_orbit = c.integer(req, "samples_per_orbit", Q, lo=1, default=20)
+                    r.samples_per_orbit = c.integer(req, "samples_per_orbit", Q, lo=1, default=20, hi=MAX_STEPS_PER_ORBIT)
                     r.from_orbits = c.number(req, "from_orbits", Q, lo=0.0, hi=H)
                     if spec.impulses is not None and spec.impulses.free_times:
                         if r.from_orbits is None:
@@ -396,7 +413,7 @@ def _parse_impulsive(c: _C, raw, spec: DesignSpec, keplerian: bool, names: list)
                     if (r.from_orbits if r.from_orbits is not None else (max(spec.impulses.times_orbits) if spec.impulses and spec.impulses.times_orbits else 0.0)) >= H:
                         c.add(f"{Q}.from_orbits", "the box must hold over part of the horizon (keep time < horizon_orbits)")
                 if rt == "no_drift":
-                    r.drift_orbits = c.integer(req, "drift_orbits", Q, lo=2, default=2)
+                    r.drift_orbits = c.integer(req, "drift_orbits", Q, lo=2, default=2, hi=int(MAX_HORIZON_ORBITS))
                 spec.requirement = r
     else:
         if req is not None:

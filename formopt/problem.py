@@ -32,11 +32,11 @@ from pathlib import Path
 from typing import Any, Optional
 
 import numpy as np
-import yaml
-
-from .constants import DEFAULT_BODY, Body, ConfigError, body_from_mapping, load_body
+from .constants import (DEFAULT_BODY, MAX_DEPUTIES, MAX_ORBITS, MAX_SAMPLES_PER_ORBIT, MAX_SAMPLES_TOTAL, Body, ConfigError,
+                        body_from_mapping, load_body)
 from .elements import Chief, Elements, f_from_E, f_from_M
 from .frames import RATES, eci_to_lvlh, lvlh_to_eci
+from .io import load_yaml, one_line, short
 from .models import MODEL_NAMES
 
 TOP_KEYS = {"name", "description", "body", "chief", "deputies", "frame_rate", "propagate", "correct", "design", "report"}
@@ -47,7 +47,7 @@ class ProblemError(ConfigError):
     """One or more problems in a problem file; ``errors`` lists them all, str() gives the first."""
 
     def __init__(self, errors: list[str]):
-        self.errors = list(errors)
+        self.errors = [one_line(e) for e in errors]
         msg = self.errors[0] + (f" (and {len(self.errors) - 1} more)" if len(self.errors) > 1 else "")
         super().__init__(msg)
 
@@ -98,12 +98,23 @@ class Problem:
 
 
 # --------------------------------------------------------------------------- validation helpers
+def finite_float(v: Any) -> Optional[float]:
+    """float(v) for a finite int/float (not bool), else None (NaN, inf, ints past float range)."""
+    if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
+        return None
+    try:
+        f = float(v)
+    except (OverflowError, ValueError):
+        return None
+    return f if np.isfinite(f) else None
+
+
 class _Collector:
     def __init__(self):
         self.errors: list[str] = []
 
     def add(self, path: str, msg: str) -> None:
-        self.errors.append(f"{path}: {msg}")
+        self.errors.append(one_line(f"{path}: {msg}"))
 
     def number(self, d: dict, key: str, path: str, *, lo=None, hi=None, lo_open=False, hi_open=False,
                default=None, required=True) -> Optional[float]:
@@ -113,11 +124,11 @@ class _Collector:
             return default
         v = d[key]
         if isinstance(v, bool) or not isinstance(v, (int, float)):
-            self.add(f"{path}.{key}", f"expected a number, got {v!r}")
+            self.add(f"{path}.{key}", f"expected a number, got {short(v)}")
             return None
-        v = float(v)
-        if not np.isfinite(v):
-            self.add(f"{path}.{key}", f"expected a finite number, got {v!r}")
+        v = finite_float(v)
+        if v is None:
+            self.add(f"{path}.{key}", f"expected a finite number, got {short(d[key])}")
             return None
         if lo is not None and (v < lo or (lo_open and v == lo)):
             self.add(f"{path}.{key}", f"expected {'>' if lo_open else '>='} {lo:g}, got {v:g}")
@@ -133,15 +144,30 @@ class _Collector:
             return None
         v = d[key]
         if not isinstance(v, (list, tuple)):
-            self.add(f"{path}.{key}", f"expected {n} numbers, got {v!r}")
+            self.add(f"{path}.{key}", f"expected {n} numbers, got {short(v)}")
             return None
         if len(v) != n:
             self.add(f"{path}.{key}", f"expected {n} numbers, got {len(v)}")
             return None
         if any(isinstance(a, bool) or not isinstance(a, (int, float)) for a in v):
-            self.add(f"{path}.{key}", f"expected {n} numbers, got {v!r}")
+            self.add(f"{path}.{key}", f"expected {n} numbers, got {short(v)}")
             return None
-        return np.array(v, float)
+        vals = [finite_float(a) for a in v]
+        if None in vals:
+            k = vals.index(None)
+            self.add(f"{path}.{key}[{k}]", f"expected a finite number, got {short(v[k])}")
+            return None
+        return np.array(vals, float)
+
+    def one_of(self, value: Any, path: str, options, what: str = "value") -> bool:
+        """True if ``value`` is one of ``options``; else an error naming them (hashable-safe)."""
+        try:
+            ok = isinstance(value, str) and value in options
+        except TypeError:
+            ok = False
+        if not ok:
+            self.add(path, f"unknown {what} {short(value)} (known: {', '.join(options)})")
+        return ok
 
     def mapping(self, d: Any, path: str) -> Optional[dict]:
         if not isinstance(d, dict):
@@ -239,7 +265,16 @@ def _parse_chief(c: _Collector, raw: Any, body: Optional[Body]) -> Optional[Chie
         rv = _state_block(c, d["eci"], "chief.eci")
         if rv is None or body is None:
             return None
-        chief = Chief.from_eci(body, *rv)
+        r, v = rv
+        if np.linalg.norm(r) <= body.re:
+            c.add("chief.eci.r_km", f"|r| = {np.linalg.norm(r):.6g} km is at or below the body surface (re = {body.re:g} km)")
+            return None
+        if np.linalg.norm(np.cross(r, v)) <= 1e-12 * np.linalg.norm(r) * max(np.linalg.norm(v), 1e-300):
+            c.add("chief.eci", "rectilinear orbit (v = 0 or parallel to r): no orbital plane")
+            return None
+        chief = _chief_or_error(c, "chief.eci", lambda: Chief.from_eci(body, r, v))
+        if chief is None:
+            return None
     else:
         p = "chief.elements"
         el = c.mapping(d["elements"], p)
@@ -265,19 +300,43 @@ def _parse_chief(c: _Collector, raw: Any, body: Optional[Body]) -> Optional[Chie
         if None in (a, e, i, raan, argp, anom) or body is None:
             return None
         ang = np.radians(anom)
-        f = {"f_deg": lambda: ang, "E_deg": lambda: f_from_E(ang, e), "M_deg": lambda: f_from_M(ang, e)}[anomalies[0]]()
-        chief = Chief.from_elements(body, Elements(a, e, np.radians(i), np.radians(raan), np.radians(argp), f))
+        chief = _chief_or_error(c, p, lambda: Chief.from_elements(body, Elements(
+            a, e, np.radians(i), np.radians(raan), np.radians(argp),
+            {"f_deg": lambda: ang, "E_deg": lambda: f_from_E(ang, e), "M_deg": lambda: f_from_M(ang, e)}[anomalies[0]]())))
+        if chief is None:
+            return None
     try:
         chief.validate("chief.eci" if "eci" in d else "chief.elements")
     except ConfigError as exc:
-        c.errors.append(str(exc))
+        c.errors.append(one_line(exc))
+        return None
+    except (ValueError, ArithmeticError) as exc:
+        c.add("chief", f"not a usable orbit ({one_line(exc, 80)})")
+        return None
+    if not (np.all(np.isfinite(chief.r)) and np.all(np.isfinite(chief.v)) and np.isfinite(chief.period) and chief.period > 0):
+        c.add("chief", "not a usable orbit (non-finite state or period: a value too large?)")
         return None
     return chief
+
+
+def _chief_or_error(c: _Collector, path: str, make) -> Optional[Chief]:
+    """``make()`` or an error naming ``path`` (degenerate orbits raise in the element conversions)."""
+    try:
+        with np.errstate(all="raise"):
+            return make()
+    except ConfigError as exc:
+        c.errors.append(one_line(exc))
+    except (ValueError, ArithmeticError) as exc:
+        c.add(path, f"not a usable orbit ({one_line(exc, 80) or type(exc).__name__})")
+    return None
 
 
 def _parse_deputies(c: _Collector, raw: Any, chief: Optional[Chief], rate: str) -> list[Deputy]:
     if not isinstance(raw, list) or not raw:
         c.add("deputies", "expected a non-empty list of deputies")
+        return []
+    if len(raw) > MAX_DEPUTIES:
+        c.add("deputies", f"{len(raw)} deputies: at most {MAX_DEPUTIES} (MAX_DEPUTIES)")
         return []
     out: list[Deputy] = []
     names = set()
@@ -288,8 +347,8 @@ def _parse_deputies(c: _Collector, raw: Any, chief: Optional[Chief], rate: str) 
             continue
         c.unknown(d, {"name"} | set(DEPUTY_FORMS), p)
         name = d.get("name", f"deputy{k + 1}")
-        if not isinstance(name, str) or not name:
-            c.add(f"{p}.name", f"expected a non-empty string, got {name!r}")
+        if not isinstance(name, str) or not name.strip():
+            c.add(f"{p}.name", f"expected a non-empty string, got {short(name)}")
             continue
         if name in names:
             c.add(f"{p}.name", f"duplicate deputy name {name!r}")
@@ -298,23 +357,18 @@ def _parse_deputies(c: _Collector, raw: Any, chief: Optional[Chief], rate: str) 
         if len(frames) != 1:
             c.add(p, f"give exactly one of {', '.join(DEPUTY_FORMS)}")
             continue
-        if frames[0] in ("eci", "lvlh"):
-            rv = _state_block(c, d[frames[0]], f"{p}.{frames[0]}")
-        else:
-            rv = _geometry_block(c, frames[0], d[frames[0]], f"{p}.{frames[0]}", chief)
-        if rv is None or chief is None:
+        try:
+            with np.errstate(all="raise"):
+                rv = _deputy_state(c, frames[0], d[frames[0]], p, chief, rate)
+        except (ValueError, ArithmeticError) as exc:
+            c.add(f"{p}.{frames[0]}", f"cannot convert to LVLH ({one_line(exc, 80) or type(exc).__name__})")
             continue
-        r, v = rv
-        if frames[0] == "eci":
-            x = eci_to_lvlh(chief.r, chief.v, r, v, chief.body, rate)
-            rd = np.linalg.norm(r)
-        elif frames[0] != "lvlh":
-            x = np.concatenate([r, v])
-            rd = np.linalg.norm(lvlh_to_eci(chief.r, chief.v, x, chief.body, rate)[0])
-            r, v = x[:3], x[3:]
-        else:
-            x = np.concatenate([r, v])
-            rd = np.linalg.norm(lvlh_to_eci(chief.r, chief.v, x, chief.body, rate)[0])
+        if rv is None:
+            continue
+        r, v, x, rd = rv
+        if not np.all(np.isfinite(x)):
+            c.add(f"{p}.{frames[0]}", "the LVLH state is not finite (values too large?)")
+            continue
         if rd <= chief.body.re:
             c.add(f"{p}.{frames[0]}.r_km", f"deputy is below the body surface (|r| = {rd:.3f} km)")
             continue
@@ -328,6 +382,25 @@ def _parse_deputies(c: _Collector, raw: Any, chief: Optional[Chief], rate: str) 
     return out
 
 
+def _deputy_state(c: _Collector, form: str, block: Any, p: str, chief: Optional[Chief], rate: str):
+    """(r, v as given, LVLH state, |r| in ECI) of one deputy, or None after an error."""
+    if form in ("eci", "lvlh"):
+        rv = _state_block(c, block, f"{p}.{form}")
+    else:
+        rv = _geometry_block(c, form, block, f"{p}.{form}", chief)
+    if rv is None or chief is None:
+        return None
+    r, v = rv
+    if form == "eci":
+        x = eci_to_lvlh(chief.r, chief.v, r, v, chief.body, rate)
+        rd = np.linalg.norm(r)
+    else:
+        x = np.concatenate([r, v])
+        rd = np.linalg.norm(lvlh_to_eci(chief.r, chief.v, x, chief.body, rate)[0])
+        r, v = x[:3], x[3:]
+    return r, v, x, rd
+
+
 def _parse_propagate(c: _Collector, raw: Any) -> PropagateSpec:
     if raw is None:
         return PropagateSpec()
@@ -336,14 +409,17 @@ def _parse_propagate(c: _Collector, raw: Any) -> PropagateSpec:
         return PropagateSpec()
     c.unknown(d, {"model", "orbits", "samples"}, "propagate")
     model = d.get("model", PROPAGATE_DEFAULTS["model"])
-    if model not in MODEL_NAMES:
-        c.add("propagate.model", f"unknown model {model!r} (known: {', '.join(MODEL_NAMES)})")
+    if not c.one_of(model, "propagate.model", MODEL_NAMES, "model"):
         model = "truth"
-    orbits = c.number(d, "orbits", "propagate", lo=0.0, lo_open=True, default=PROPAGATE_DEFAULTS["orbits"], required=False)
+    orbits = c.number(d, "orbits", "propagate", lo=0.0, lo_open=True, hi=MAX_ORBITS, default=PROPAGATE_DEFAULTS["orbits"],
+                      required=False)
     samples = d.get("samples", PROPAGATE_DEFAULTS["samples"])
-    if isinstance(samples, bool) or not isinstance(samples, int) or samples < 4:
-        c.add("propagate.samples", f"expected an integer >= 4 (samples per orbit), got {samples!r}")
+    if isinstance(samples, bool) or not isinstance(samples, int) or not 4 <= samples <= MAX_SAMPLES_PER_ORBIT:
+        c.add("propagate.samples", f"expected an integer in [4, {MAX_SAMPLES_PER_ORBIT}] (samples per orbit; "
+                                   f"MAX_SAMPLES_PER_ORBIT), got {short(samples)}")
         samples = PROPAGATE_DEFAULTS["samples"]
+    elif orbits is not None and orbits * samples > MAX_SAMPLES_TOTAL:
+        c.add("propagate", f"orbits x samples = {orbits * samples:.6g} samples: at most {MAX_SAMPLES_TOTAL} (MAX_SAMPLES_TOTAL)")
     return PropagateSpec(model=model, orbits=orbits or PROPAGATE_DEFAULTS["orbits"], samples=samples)
 
 
@@ -355,10 +431,9 @@ def problem_from_mapping(raw: Any, source: Optional[Path] = None) -> Problem:
     c.unknown(raw, TOP_KEYS, "")
     name = raw.get("name")
     if not isinstance(name, str) or not name:
-        c.add("name", "missing" if name is None else f"expected a non-empty string, got {name!r}")
+        c.add("name", "missing" if name is None else f"expected a non-empty string, got {short(name)}")
     rate = raw.get("frame_rate", "exact")
-    if rate not in RATES:
-        c.add("frame_rate", f"expected one of {', '.join(RATES)}, got {rate!r}")
+    if not c.one_of(rate, "frame_rate", tuple(RATES), "frame rate"):
         rate = "exact"
     body = _parse_body(c, raw.get("body"))
     chief = _parse_chief(c, raw["chief"], body) if "chief" in raw else None
@@ -366,6 +441,8 @@ def problem_from_mapping(raw: Any, source: Optional[Path] = None) -> Problem:
         c.add("chief", "missing")
     deputies = _parse_deputies(c, raw.get("deputies"), chief, rate)
     prop = _parse_propagate(c, raw.get("propagate"))
+    if "description" in raw and not isinstance(raw["description"], str):
+        c.add("description", f"expected a string, got {type(raw['description']).__name__}")
     for key in ("correct", "design", "report"):
         if key in raw and not isinstance(raw[key], dict):
             c.add(key, f"expected a mapping, got {type(raw[key]).__name__}")
@@ -379,18 +456,12 @@ def problem_from_mapping(raw: Any, source: Optional[Path] = None) -> Problem:
 
 
 def load_problem(path: str | Path) -> Problem:
-    """Read and validate a YAML problem file."""
-    path = Path(path)
-    if not path.is_file():
-        raise ProblemError([f"{path}: no such problem file"])
+    """Read (:func:`formopt.io.load_yaml`: bounded, duplicate keys refused) and validate a YAML problem file."""
     try:
-        with open(path) as fh:
-            raw = yaml.safe_load(fh)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        raise ProblemError([f"{path.name}: malformed YAML{where}: {getattr(exc, 'problem', exc)}"]) from None
-    return problem_from_mapping(raw, path)
+        raw = load_yaml(path, "problem file")
+    except ConfigError as exc:
+        raise ProblemError([str(exc)]) from None
+    return problem_from_mapping(raw, Path(path))
 
 
 def resolved_mapping(problem: Problem) -> dict:

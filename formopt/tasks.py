@@ -10,11 +10,18 @@ JSON-ready result document whose fields the sweep's ``metrics`` paths point into
 """
 from __future__ import annotations
 
+import contextlib
+import math
+import os
+import re
+import sys
+import tempfile
 from typing import Callable, Optional
 
 import numpy as np
 
-from .constants import ConfigError
+from .constants import MAX_ORBITS, MAX_SAMPLES_PER_ORBIT, MAX_SAMPLES_TOTAL, ConfigError
+from .io import one_line, short
 from .metrics import max_axis_error
 from .models import MODEL_NAMES, get_model
 from .problem import Problem
@@ -23,15 +30,174 @@ from .verify import th_nominal_drift, trajectory_metrics
 
 TASKS = ("propagate", "correct", "solve", "compare")
 PROPAGATE_METHODS = ("auto", "integrate", "analytic", "fast")
-CORRECT_METHODS = ("hcw", "vaddi", "ss", "ss2", "th", "sengupta", "energy")
+
+
+
+def _correct_methods() -> tuple:
+    from .corrections import METHODS
+
+    return tuple(METHODS)
+
+
+CORRECT_METHODS = _correct_methods()  # = formopt.corrections.METHODS (never a second list)
 METRIC_KEYS = ("along_track_drift_m_per_orbit", "along_track_drift_m_per_orbit_at_periods", "drift_index_km",
                "drift_index_pct", "sma_difference_m", "drift_index_th_nominal_km", "drift_index_th_nominal_pct")
 
 
-def model_for(problem: Problem, name: str):
+# --------------------------------------------------------------------------- failures (reported, not raised)
+class IntegrationFailure(RuntimeError):
+    """A model that diverged or an integrator that failed for one deputy: ``model``, ``deputy``,
+    the time of the failure ``t_s`` (s from the epoch; None if unknown), ``orbit`` (t / T) and
+    ``reason`` (e.g. CV_TOO_MUCH_WORK). str() is the one-line message the CLI prints."""
+
+    def __init__(self, model: str, deputy: str, t_s: Optional[float], period: float, reason: str):
+        self.model, self.deputy, self.t_s, self.reason = model, deputy, t_s, one_line(reason, 160)
+        self.orbit = None if t_s is None or not period else t_s / period
+        when = "" if t_s is None else f" at t = {t_s:.0f} s (orbit {self.orbit:.2f})"
+        super().__init__(f"model {model}, deputy {deputy}: integration failed{when}: {self.reason}")
+
+    def as_dict(self) -> dict:
+        return {"failed": True, "error": str(self), "model": self.model, "deputy": self.deputy,
+                "failed_at_t_s": self.t_s, "failed_at_orbit": self.orbit, "reason": self.reason}
+
+
+@contextlib.contextmanager
+def native_stderr(sink: list):
+    """Collect what C libraries (cvodes, Ipopt) write to file descriptor 2 while the block runs
+    (appended to ``sink`` as one string) instead of letting it reach the user's terminal."""
+    try:
+        sys.stderr.flush()
+    except (OSError, ValueError):
+        pass
+    try:
+        saved = os.dup(2)
+    except OSError:  # pragma: no cover - no fd 2
+        yield
+        return
+    with tempfile.TemporaryFile() as tmp:
+        os.dup2(tmp.fileno(), 2)
+        try:
+            yield
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            tmp.seek(0)
+            sink.append(tmp.read(1 << 20).decode("utf-8", "replace"))
+
+
+_CV_CODE = re.compile(r"\b((?:CV|IDA|KIN|ARK)_[A-Z_]+)")
+_AT_T = re.compile(r"[Aa]t t\s*=\s*([-+0-9.eE]+)")
+
+
+def failure_reason(exc: BaseException) -> str:
+    """The short cause of an integrator exception: the SUNDIALS return code if there is one."""
+    msg = " ".join(str(exc).split())
+    m = _CV_CODE.search(msg)
+    if m:
+        return m.group(1)
+    tail = msg[msg.rfind(":", 0, max(len(msg) - 1, 0)) + 1:].strip() if ":" in msg else msg
+    return tail[:160] or type(exc).__name__
+
+
+def _failure_time(model, chief, orbits: Optional[float], samples: int, t_s, native: str) -> Optional[float]:
+    """Time (s from the epoch) of an integrator failure from cvodes' own message ("At t = tau"):
+    the integrators run in the scaled time tau in [0, 1] over the span (formopt.propagate)."""
+    hits = _AT_T.findall(native or "")
+    if not hits:
+        return None
+    try:
+        tau = float(hits[-1])
+    except ValueError:
+        return None
+    if not (0.0 <= tau <= 1.0 + 1e-9):
+        return None
+    try:
+        if t_s is not None:
+            t = np.asarray(t_s, float)
+            if getattr(model, "independent", "t") == "t":
+                return float(t[0] + tau * (t[-1] - t[0]))
+            from .propagate import times_grid
+
+            _, f = times_grid(model, chief, t)
+            return float(np.interp(f[0] + tau * (f[-1] - f[0]), f, t))
+        from .propagate import sample_grid
+
+        t, f, _ = sample_grid(model, chief, orbits, samples)
+        if f is None:
+            return float(t[0] + tau * (t[-1] - t[0]))
+        return float(np.interp(f[0] + tau * (f[-1] - f[0]), f, t))
+    except Exception:  # the grid helpers belong to formopt.propagate: an estimate is enough
+        return float(tau * (orbits or 0.0) * chief.period) if orbits else None
+
+
+def check_trajectory(tr, model_name: str, deputy: str, period: float) -> None:
+    """Raise IntegrationFailure if the trajectory has a non-finite sample (a model that diverged)."""
+    bad = ~np.all(np.isfinite(np.asarray(tr.lvlh, float)), axis=1)
+    if np.any(bad):
+        k = int(np.argmax(bad))
+        raise IntegrationFailure(model_name, deputy, float(tr.t[k]), period, "the state became non-finite (diverged)")
+
+
+def guarded_propagate(model, chief, x0, orbits: Optional[float] = None, samples: int = 200, *, deputy: str = "?",
+                      method: str = "integrate", t_s=None, period: Optional[float] = None):
+    """:func:`formopt.propagate.propagate`, with an integrator failure or a diverging model turned
+    into :class:`IntegrationFailure` (model, deputy, time, cause) and cvodes' console output kept
+    off the terminal."""
+    native: list = []
+    T = chief.period if period is None else period
+    try:
+        with native_stderr(native):
+            if t_s is not None:
+                tr = propagate(model, chief, x0, t_s=t_s, method=method)
+            else:
+                tr = propagate(model, chief, x0, orbits, samples, method=method)
+    except (RuntimeError, ArithmeticError, ValueError) as exc:
+        if isinstance(exc, IntegrationFailure):
+            raise
+        t = _failure_time(model, chief, orbits, samples, t_s, "".join(native))
+        raise IntegrationFailure(model.name, deputy, t, T, failure_reason(exc)) from None
+    check_trajectory(tr, model.name, deputy, T)
+    return tr
+
+
+def check_orbits_samples(orbits, samples, flag_orbits: str = "--orbits", flag_samples: str = "--samples") -> tuple[float, int]:
+    """(orbits, samples) checked against the documented limits (formopt.constants) or ConfigError."""
+    if isinstance(orbits, bool) or not isinstance(orbits, (int, float)) or not math.isfinite(float(orbits)) or not 0 < orbits <= MAX_ORBITS:
+        raise ConfigError(f"{flag_orbits}: expected a number in (0, {MAX_ORBITS:g}] (MAX_ORBITS), got {short(orbits)}")
+    if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or not 4 <= samples <= MAX_SAMPLES_PER_ORBIT:
+        raise ConfigError(f"{flag_samples}: expected an integer in [4, {MAX_SAMPLES_PER_ORBIT}] (MAX_SAMPLES_PER_ORBIT), "
+                          f"got {short(samples)}")
+    if orbits * samples > MAX_SAMPLES_TOTAL:
+        raise ConfigError(f"{flag_orbits} x {flag_samples} = {orbits * samples:.6g} samples: at most {MAX_SAMPLES_TOTAL} "
+                          "(MAX_SAMPLES_TOTAL)")
+    return float(orbits), int(samples)
+
+
+def failed_metrics(fail: IntegrationFailure) -> dict:
+    """The metrics of a deputy whose propagation failed: every number null, with the reason."""
+    out = {k: None for k in METRIC_KEYS}
+    out.update(final_lvlh=None, lvlh_frame_rate=None)
+    out.update(fail.as_dict())
+    return out
+
+
+SOLVE_FOR = ("x", "y", "z", "vx", "vy", "vz")
+
+
+class TaskFailure(RuntimeError):
+    """A run that failed for a reason other than bad input (one-line message): exit code 1."""
+
+
+def _finite(v) -> Optional[float]:
+    from .problem import finite_float
+
+    return finite_float(v)
+
+
+def model_for(problem: Problem, name: str, flag: str = "--model"):
     """The named model, with the problem's LVLH frame rate for truth."""
-    if name not in MODEL_NAMES:
-        raise ConfigError(f"--model: unknown model {name!r} (known: {', '.join(MODEL_NAMES)})")
+    if not isinstance(name, str) or name not in MODEL_NAMES:
+        raise ConfigError(f"{flag}: unknown model {short(name)} (known: {', '.join(MODEL_NAMES)})")
     return get_model(name, rate=problem.frame_rate) if name == "truth" else get_model(name)
 
 
@@ -52,36 +218,55 @@ def run_propagate(problem: Problem, model_name: str, orbits: float, samples: int
     the thesis' "model errors from truth" figures). ``method``: auto | integrate | analytic
     (:func:`formopt.propagate.propagate`) or fast (truth only: the compiled Stoermer-Cowell
     propagator of :mod:`formopt.fastprop`, ~1 mm relative accuracy target, 10-30x faster)."""
-    if orbits <= 0:
-        raise ConfigError(f"--orbits: expected > 0, got {orbits}")
-    if samples < 4:
-        raise ConfigError(f"--samples: expected an integer >= 4, got {samples}")
-    if method not in PROPAGATE_METHODS:
-        raise ConfigError(f"--method: expected one of {', '.join(PROPAGATE_METHODS)}, got {method!r}")
+    orbits, samples = check_orbits_samples(orbits, samples)
+    if not isinstance(method, str) or method not in PROPAGATE_METHODS:
+        raise ConfigError(f"--method: expected one of {', '.join(PROPAGATE_METHODS)}, got {short(method)}")
     model = model_for(problem, model_name)
     if method == "fast" and model.name != "truth":
         raise ConfigError(f"--method fast: only for the truth model, not {model.name!r}")
-    ref_model = model_for(problem, reference) if reference else None
+    if method == "analytic" and getattr(model, "analytic", None) is None:
+        raise ConfigError(f"--method analytic: model {model.name!r} has no closed-form solution")
+    ref_model = model_for(problem, reference, "--reference") if reference is not None else None
     deps = []
+    failures = []
     for k, d in enumerate(problem.deputies):
         if progress:
             progress(f"propagating {d.name} in {model.name} ({k + 1}/{len(problem.deputies)})")
-        if method == "fast":
-            from .fastprop import propagate_truth
+        entry = {"name": d.name, "traj": None, "metrics": None, "reference_traj": None}
+        try:
+            if method == "fast":
+                from .fastprop import propagate_truth
 
-            tr = propagate_truth(problem.chief, d.lvlh, orbits, int(round(orbits * samples)) + 1, rate=problem.frame_rate)
-        else:
-            tr = propagate(model, problem.chief, d.lvlh, orbits, samples, method=method)
+                native: list = []
+                try:
+                    with native_stderr(native):
+                        tr = propagate_truth(problem.chief, d.lvlh, orbits, int(round(orbits * samples)) + 1, rate=problem.frame_rate)
+                except (RuntimeError, ArithmeticError, ValueError) as exc:
+                    raise IntegrationFailure("truth", d.name, None, problem.chief.period, failure_reason(exc)) from None
+                check_trajectory(tr, "truth", d.name, problem.chief.period)
+            else:
+                tr = guarded_propagate(model, problem.chief, d.lvlh, orbits, samples, deputy=d.name, method=method)
+        except IntegrationFailure as fail:
+            entry["metrics"] = failed_metrics(fail)
+            failures.append(fail)
+            deps.append(entry)
+            continue
         metrics = deputy_metrics(tr, problem, d)
-        entry = {"name": d.name, "traj": tr, "metrics": metrics, "reference_traj": None}
+        entry.update(traj=tr, metrics=metrics)
         if ref_model is not None:
-            rt = propagate(ref_model, problem.chief, d.lvlh, t_s=tr.t, method="auto")
             metrics["reference_model"] = ref_model.name
-            metrics["max_error_vs_reference_km"] = max_axis_error(tr.lvlh, rt.lvlh).tolist()
-            entry["reference_traj"] = rt
+            try:
+                rt = guarded_propagate(ref_model, problem.chief, d.lvlh, t_s=tr.t, method="auto", deputy=d.name)
+                metrics["max_error_vs_reference_km"] = max_axis_error(tr.lvlh, rt.lvlh).tolist()
+                entry["reference_traj"] = rt
+            except IntegrationFailure as fail:
+                metrics["max_error_vs_reference_km"] = None
+                metrics["reference_failed"] = fail.as_dict()
+                failures.append(fail)
         deps.append(entry)
     return {"problem": problem.name, "model": model.name, "model_description": model.describe(),
-            "orbits": orbits, "samples_per_orbit": samples, "deputies": deps}
+            "orbits": orbits, "samples_per_orbit": samples, "deputies": deps,
+            "status": "failed" if failures else "ok", "failures": [str(f) for f in failures]}
 
 
 def run_propagate_batch(problems: list[Problem], orbits: float, samples: int) -> list[dict]:
@@ -120,40 +305,50 @@ def run_propagate_batch(problems: list[Problem], orbits: float, samples: int) ->
 
 
 # --------------------------------------------------------------------------- correct
-def coast(problem: Problem, x0, orbits: float):
+def coast(problem: Problem, x0, orbits: float, deputy: str = "?"):
     """Coast chief and deputy in truth for ``orbits``; return (chief at t_i, deputy LVLH at t_i)."""
     from .elements import Chief
 
     if orbits <= 0:
         return problem.chief, np.asarray(x0, float)
-    tr = propagate(get_model("truth", rate=problem.frame_rate), problem.chief, x0, orbits, 400)
+    tr = guarded_propagate(get_model("truth", rate=problem.frame_rate), problem.chief, x0, orbits, 400, deputy=deputy)
     return Chief.from_eci(problem.body, tr.eci_chief[-1, :3], tr.eci_chief[-1, 3:]), tr.lvlh[-1]
 
 
 def verify_pair(chief, before, after, model_name: str, orbits: float, rate: str, deputy=None,
-                models: Optional[tuple] = None) -> tuple[dict, dict]:
+                models: Optional[tuple] = None, deputy_name: str = "?") -> tuple[dict, dict]:
     """Metrics of before/after in truth and in the method's model, and the trajectories; with a
     ``deputy`` given by th_geometry also the drift index against its TH nominal (Sengupta Fig. 3-5, 8)."""
     out, trajs = {}, {}
+    dname = getattr(deputy, "name", None) or deputy_name
     for name in dict.fromkeys(models or ("truth", model_name)):
         model = get_model("truth", rate=rate) if name == "truth" else get_model(name)
         res = {}
         for label, x in (("after", after), ("before", before)):
             try:
-                tr = propagate(model, chief, x, orbits, 100)
-            except RuntimeError as exc:  # the linear/second-order model itself diverges (e.g. th2, large rho0, e)
-                if name == "truth":
-                    raise
-                msg = " ".join(str(exc).split())
-                res[label] = {"error": f"{name} propagation failed: {msg[msg.rfind(':', 0, len(msg) - 1) + 1:].strip()[:160]}"}
+                tr = guarded_propagate(model, chief, x, orbits, 100, deputy=f"{dname} ({label})")
+            except IntegrationFailure as fail:  # e.g. ss2 / th2 diverging for a large formation, or truth failing
+                res[label] = failed_metrics(fail)
+                for k in ("final_lvlh", "lvlh_frame_rate"):
+                    res[label].pop(k, None)
                 continue
             trajs[(name, label)] = tr
             m = trajectory_metrics(tr, chief)
             if deputy is not None and deputy.th_params is not None:
                 m.update(th_nominal_drift(tr, chief, deputy.rho0_km, deputy.th_params))
-            res[label] = {k: m[k] for k in METRIC_KEYS if k in m}
+            res[label] = {k: m.get(k) for k in METRIC_KEYS}
         out[name] = dict(res["after"], before=res["before"])
     return out, trajs
+
+
+def verify_failures(ver: dict) -> list[str]:
+    """The one-line messages of the failed propagations in a verify_pair document."""
+    out = []
+    for m in ver.values():
+        for e in (m, m.get("before") or {}):
+            if e.get("failed"):
+                out.append(e["error"])
+    return out
 
 
 def run_correct(problem: Problem, method: str, verify_orbits: Optional[float] = None, solve_for: Optional[str] = None,
@@ -169,27 +364,40 @@ def run_correct(problem: Problem, method: str, verify_orbits: Optional[float] = 
     ``report_verify``, ``verify`` = {model: {metrics after..., before: {...}}}."""
     from .corrections import DERIVED_FOR, CorrectionError, apply
 
-    if method not in CORRECT_METHODS:
-        raise ConfigError(f"--method: unknown correction {method!r} (known: {', '.join(CORRECT_METHODS)})")
-    if verify_orbits is not None and verify_orbits <= 0:
-        raise ConfigError(f"--verify-orbits: expected > 0, got {verify_orbits}")
-    if at_orbits < 0:
-        raise ConfigError(f"--at-orbits: expected >= 0, got {at_orbits}")
+    if not isinstance(method, str) or method not in CORRECT_METHODS:
+        raise ConfigError(f"--method: unknown correction {short(method)} (known: {', '.join(CORRECT_METHODS)})")
+    if verify_orbits is not None:
+        if _finite(verify_orbits) is None or not 0 < verify_orbits <= MAX_ORBITS:
+            raise ConfigError(f"--verify-orbits: expected a number in (0, {MAX_ORBITS:g}] (MAX_ORBITS), got {short(verify_orbits)}")
+        verify_orbits = float(verify_orbits)
+    if _finite(at_orbits) is None or not 0 <= at_orbits <= MAX_ORBITS:
+        raise ConfigError(f"--at-orbits: expected a number in [0, {MAX_ORBITS:g}] (MAX_ORBITS), got {short(at_orbits)}")
+    at_orbits = float(at_orbits)
+    if solve_for is not None and (not isinstance(solve_for, str) or solve_for not in SOLVE_FOR):
+        raise ConfigError(f"--solve-for: expected one of {', '.join(SOLVE_FOR)}, got {short(solve_for)}")
     if solve_for and method != "energy":
         raise ConfigError("--solve-for: only with --method energy")
     model = DERIVED_FOR[method]
+    if verify_models is not None and (not isinstance(verify_models, (list, tuple)) or not verify_models):
+        raise ConfigError(f"verify_models: expected a non-empty list of model names, got {short(verify_models)}")
     for m in verify_models or ():
-        if m not in MODEL_NAMES:
-            raise ConfigError(f"verify_models: unknown model {m!r} (known: {', '.join(MODEL_NAMES)})")
+        if not isinstance(m, str) or m not in MODEL_NAMES:
+            raise ConfigError(f"verify_models: unknown model {short(m)} (known: {', '.join(MODEL_NAMES)})")
     deps = []
     for d in problem.deputies:
         if progress:
             progress(f"correcting {d.name} with {method}")
-        chief, x = coast(problem, d.lvlh, at_orbits)
+        chief, x = coast(problem, d.lvlh, at_orbits, d.name)
         try:
-            c = apply(method, chief, x, solve_for=solve_for, mean_orbit_term=mean_orbit_term, rho0=d.rho0_km)
+            with np.errstate(all="raise"):
+                c = apply(method, chief, x, solve_for=solve_for, mean_orbit_term=mean_orbit_term, rho0=d.rho0_km)
         except CorrectionError as exc:
-            raise ConfigError(f"deputies[{d.name}]: {exc}") from None
+            raise ConfigError(one_line(f"deputies[{d.name}]: {exc}")) from None
+        except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
+            raise TaskFailure(f"method {method}, deputy {d.name}: the correction failed "
+                              f"({one_line(exc, 100) or type(exc).__name__})") from None
+        if not (np.all(np.isfinite(c.after)) and np.all(np.isfinite(c.dv_kms))):
+            raise TaskFailure(f"method {method}, deputy {d.name}: the corrected state is not finite")
         entry = {"name": d.name, "before": c.before, "after": c.after, "dv_kms": c.dv_kms,
                  "dv_mps": float(np.linalg.norm(c.dv_kms) * 1e3), "dv_norm": float(np.linalg.norm(c.dv_kms)),
                  "predicted": c.predicted}
@@ -198,9 +406,12 @@ def run_correct(problem: Problem, method: str, verify_orbits: Optional[float] = 
             if progress:
                 progress(f"verifying {d.name} in truth and {model} over {verify_orbits:g} orbits")
             ver, trajs = verify_pair(chief, c.before, c.after, model, verify_orbits, problem.frame_rate,
-                                     d if at_orbits == 0 else None, verify_models)
+                                     d if at_orbits == 0 else None, verify_models, deputy_name=d.name)
             if report_verify:
                 entry["verify"] = ver
+                fails = verify_failures(ver)
+                if fails:
+                    entry["failures"] = fails
         deps.append((entry, trajs))
     return deps
 
@@ -217,20 +428,28 @@ def run_task(problem: Problem, task: str, options: Optional[dict] = None) -> dic
     opts = dict(options or {})
     if task == "propagate":
         spec = problem.propagate
-        res = run_propagate(problem, opts.pop("model", spec.model), float(opts.pop("orbits", spec.orbits)),
-                            int(opts.pop("samples", spec.samples)), opts.pop("method", "integrate"), opts.pop("reference", None))
+        orbits, samples = check_orbits_samples(opts.pop("orbits", spec.orbits), opts.pop("samples", spec.samples),
+                                               "options.orbits", "options.samples")
+        model, method, ref = opts.pop("model", spec.model), opts.pop("method", "integrate"), opts.pop("reference", None)
         _no_more(opts, task)
-        return {"problem": res["problem"], "model": res["model"], "orbits": res["orbits"],
-                "deputies": [{"name": d["name"], "metrics": d["metrics"]} for d in res["deputies"]]}
+        res = run_propagate(problem, model, orbits, samples, method, ref)
+        return {"problem": res["problem"], "model": res["model"], "orbits": res["orbits"], "status": res["status"],
+                "failures": res["failures"], "deputies": [{"name": d["name"], "metrics": d["metrics"]} for d in res["deputies"]]}
     if task == "correct":
         if "method" not in opts:
             raise ConfigError("options.method: missing (the correction to apply)")
         vm = opts.pop("verify_models", None)
-        deps = run_correct(problem, opts.pop("method"), opts.pop("verify_orbits", None), opts.pop("solve_for", None),
-                           float(opts.pop("at_orbits", 0.0)), bool(opts.pop("mean_orbit_term", False)),
-                           verify_models=tuple(vm) if vm else None)
+        if vm is not None and not isinstance(vm, (list, tuple)):
+            raise ConfigError(f"options.verify_models: expected a list of model names, got {short(vm)}")
+        mot = opts.pop("mean_orbit_term", False)
+        if not isinstance(mot, bool):
+            raise ConfigError(f"options.mean_orbit_term: expected true or false, got {short(mot)}")
+        method, vo, sf, at = opts.pop("method"), opts.pop("verify_orbits", None), opts.pop("solve_for", None), opts.pop("at_orbits", 0.0)
         _no_more(opts, task)
-        return {"problem": problem.name, "deputies": [e for e, _ in deps]}
+        deps = run_correct(problem, method, vo, sf, at, mot, verify_models=tuple(vm) if vm else None)
+        fails = [f for e, _ in deps for f in e.get("failures", [])]
+        return {"problem": problem.name, "status": "failed" if fails else "ok", "failures": fails,
+                "deputies": [e for e, _ in deps]}
     if task in ("solve", "compare"):
         from .design import compare_problem, solve_problem
 
@@ -243,13 +462,14 @@ def run_task(problem: Problem, task: str, options: Optional[dict] = None) -> dic
         doc = dict(cmp["result"])
         doc["comparison"] = {"columns": cmp["columns"], "rows": cmp["rows"]}
         return doc
-    raise ConfigError(f"task: expected one of {', '.join(TASKS)}, got {task!r}")
+    raise ConfigError(f"task: expected one of {', '.join(TASKS)}, got {short(task)}")
 
 
 def _no_more(opts: dict, task: str) -> None:
     if opts:
-        raise ConfigError(f"options: unknown for task {task}: {', '.join(sorted(opts))}")
+        raise ConfigError(one_line(f"options: unknown for task {task}: {', '.join(sorted(str(k) for k in opts))}"))
 
 
-__all__ = ["TASKS", "CORRECT_METHODS", "METRIC_KEYS", "model_for", "run_propagate", "coast", "verify_pair", "run_correct",
+__all__ = ["TASKS", "CORRECT_METHODS", "METRIC_KEYS", "IntegrationFailure", "TaskFailure", "guarded_propagate",
+           "native_stderr", "check_orbits_samples", "model_for", "run_propagate", "coast", "verify_pair", "run_correct",
            "run_task"]
