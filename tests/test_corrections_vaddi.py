@@ -10,7 +10,7 @@ from scipy.integrate import solve_ivp
 from formopt.corrections.hcw import HCWGeometry, hcw_ics, projected_circular
 from formopt.corrections.vaddi import (
     vaddi_correction, vaddi_drift_rate, vaddi_eps, vaddi_particular, vaddi_perturbation, vaddi_solution,
-    vaddi_ydot_p0,
+    vaddi_predicted_drift, vaddi_ydot_p0, vaddi_ydot_p0_centred,
 )
 
 MU, RC = 398600.4418, 8000.0
@@ -60,8 +60,11 @@ def test_general_formula_projected_circular_and_printed_half():
 def test_rejects_unbounded_state():
     x0 = projected_circular(10.0, 0.0, N)
     x0[4] *= 1.01  # x_off = 0.1 km
-    with pytest.raises(ValueError, match="not a centred bounded"):
+    with pytest.raises(ValueError, match="not a bounded HCW state"):
         vaddi_ydot_p0(x0, N)
+    x1 = projected_circular(10.0, 0.0, N)
+    x1[1] += 3.0  # along-track offset: accepted
+    assert np.isfinite(vaddi_ydot_p0(x1, N))
 
 
 def _rhs_425(xh0):
@@ -79,9 +82,12 @@ def _rhs_425(xh0):
 
 GEOMS = [HCWGeometry(5.0, 0.0, 10.0, 0.0), HCWGeometry(5.0, np.pi / 2, 10.0, np.pi / 2),
          HCWGeometry(3.0, 0.8, 1.7, -2.4), HCWGeometry(1.0, -1.1, 6.0, 0.3)]
+# bounded states with along-track offsets (leader-follower; y_off = 0 is the centred case above)
+OFFSET_GEOMS = [HCWGeometry(0.0, 0.0, 0.0, 0.0, y_off_km=10.0), HCWGeometry(2.0, 0.7, 1.0, -0.4, y_off_km=-8.0),
+                HCWGeometry(0.5, -2.0, 3.0, 1.2, y_off_km=4.0), HCWGeometry(3.0, np.pi / 2, 0.0, 0.0, y_off_km=5.0)]
 
 
-@pytest.mark.parametrize("geom", GEOMS)
+@pytest.mark.parametrize("geom", GEOMS + OFFSET_GEOMS)
 def test_perturbation_closed_form_vs_integration_of_4_25(geom):
     xh0 = hcw_ics(geom, N)
     ts = np.linspace(0, 5 * T, 201)
@@ -186,13 +192,13 @@ def test_predictor_vs_integration_of_eq_4_20(geom, capsys):
 
 
 def test_particular_map_solves_eq_4_25_symbolically():
-    """q(x_h(t)) satisfies Eq. 4.25 identically for the general centred bounded HCW motion."""
+    """q(x_h(t)) satisfies Eq. 4.25 identically for the general bounded HCW motion (any y_off)."""
     import sympy as sp
     t, n = sp.symbols("t n", positive=True)
-    A, B, a, b = sp.symbols("A B alpha beta", real=True)
-    x, y, z = A * sp.cos(n * t + a), -2 * A * sp.sin(n * t + a), B * sp.cos(n * t + b)
-    zd = sp.diff(z, t)
-    qx = -(y**2 + 2 * z**2) / (6 * n**2)
+    A, B, a, b, d = sp.symbols("A B alpha beta d", real=True)
+    x, y, z = A * sp.cos(n * t + a), -2 * A * sp.sin(n * t + a) + d, B * sp.cos(n * t + b)
+    xd, zd = sp.diff(x, t), sp.diff(z, t)
+    qx = -(2 * xd**2 / n**2 - 5 * xd * y / n + 4 * y**2 + 4 * z**2) / (12 * n**2)
     qy = -(x * y + 2 * z * zd / n) / (6 * n**2)
     qz = 2 * x * z / (3 * n**2) + 2 * y * zd / (3 * n**3)
     r1 = sp.diff(qx, t, 2) - 2 * n * sp.diff(qy, t) - 3 * n**2 * qx - (y**2 + z**2 - 2 * x**2)
@@ -200,6 +206,57 @@ def test_particular_map_solves_eq_4_25_symbolically():
     r3 = sp.diff(qz, t, 2) + n**2 * qz - 2 * x * z
     for r in (r1, r2, r3):
         assert sp.simplify(sp.expand_trig(sp.expand(r))) == 0
+    # the numerical map is this q (and its derivative along the flow)
+    vals = {A: 1.3, B: 0.7, a: 0.4, b: -1.9, d: 2.5, n: N, t: 123.0}
+    st = [float(sp.N(v.subs(vals))) for v in (x, y, z, xd, sp.diff(y, t), zd)]
+    num = vaddi_particular(np.array(st), N)
+    for k, q in enumerate((qx, qy, qz)):
+        assert num[k] == pytest.approx(float(sp.N(q.subs(vals))), rel=1e-12)
+        assert num[k + 3] == pytest.approx(float(sp.N(sp.diff(q, t).subs(vals))), rel=1e-10)
+
+
+def test_general_ydot_p0_geometry_form_and_errata_misprint():
+    """ydot_p0 = (A^2 cos 2a + 2 A y_off sin a)/n - (2/(3n))(A^2 + y_off^2 + B^2/2) (averaged Eq. 4.25);
+    ERRATA's "general check" formula equals it only for y_off = 0; a pure leader-follower state
+    gets eps ydot_p0 = -n y_off^2 / r_c."""
+    for g in GEOMS + OFFSET_GEOMS:
+        x0 = hcw_ics(g, N)
+        A, al, B, d = g.A_km, g.alpha_rad, g.B_km, g.y_off_km
+        ref = (A * A * np.cos(2 * al) + 2 * A * d * np.sin(al)) / N - 2 * (A * A + d * d + 0.5 * B * B) / (3 * N)
+        assert vaddi_ydot_p0(x0, N) == pytest.approx(ref, rel=1e-12)
+        if d == 0.0:
+            assert vaddi_ydot_p0_centred(x0, N) == pytest.approx(ref, rel=1e-12)
+        else:
+            assert abs(vaddi_ydot_p0_centred(x0, N) - ref) > 0.05 * abs(ref)
+    lf = hcw_ics(HCWGeometry(0.0, 0.0, 0.0, 0.0, y_off_km=10.0), N)
+    assert EPS * vaddi_ydot_p0(lf, N) == pytest.approx(-N * 10.0**2 / RC, rel=1e-12)
+
+
+@pytest.mark.parametrize("geom", OFFSET_GEOMS)
+def test_offset_states_drift_in_eq_4_4_and_eq_4_20(geom, capsys):
+    """Leader-follower (y_off != 0): the general ydot_p0 removes the second-order drift in the full
+    nonlinear circular Eq. 4.4 (the centred-only formula does not). In the truncated Eq. 4.20 the
+    corrected motion keeps the O(eps^2) along-track acceleration of vaddi_second_order_acceleration
+    (no leader-follower equilibrium there); both Eq. 4.20 drifts equal vaddi_predicted_drift."""
+    x0 = hcw_ics(geom, N)
+    corr = vaddi_correction(x0, N, MU, RC)
+    bad = x0.copy()
+    bad[4] += EPS * vaddi_ydot_p0_centred(x0, N)
+    pred = vaddi_predicted_drift(x0, N, MU, RC, orbits=5)
+    out = {}
+    for rhs in (_rhs_44, _rhs_420):
+        out[rhs.__name__] = d0, d1, d_bad = (_drift_m_per_orbit(rhs, x0), _drift_m_per_orbit(rhs, corr.ics),
+                                             _drift_m_per_orbit(rhs, bad))
+        with capsys.disabled():
+            print(f"\n[vaddi offset A={geom.A_km} B={geom.B_km} y_off={geom.y_off_km}] {rhs.__name__}: HCW ICs {d0:+.4f}, "
+                  f"corrected {d1:+.6f}, centred-only formula {d_bad:+.4f} m/orbit")
+    d0, d1, d_bad = out["_rhs_44"]
+    assert d0 == pytest.approx(1e3 * T * vaddi_drift_rate(x0, N, MU, RC), rel=0.01)  # O(eps) prediction
+    assert abs(d1) <= 0.01 * abs(d0) + 0.05
+    assert abs(d_bad) > 0.05 * abs(d0)
+    d0, d1, _ = out["_rhs_420"]
+    assert 1e3 * pred["before_km_per_orbit"] == pytest.approx(d0, abs=0.01 * abs(d0) + 0.05)
+    assert 1e3 * pred["after_km_per_orbit"] == pytest.approx(d1, abs=0.01 * abs(d0) + 0.05)
 
 
 @pytest.mark.slow
