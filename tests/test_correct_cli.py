@@ -88,7 +88,12 @@ def test_every_method_on_the_thesis_deputies(method):
         c = apply(method, prob.chief, d.lvlh)
         assert c.after.shape == (6,) and np.all(np.isfinite(c.after))
         assert np.allclose(c.after[:3], c.before[:3])  # velocity-only corrections
-        assert c.dv_norm_kms < 2e-5
+        if method in ("ss_mean", "ss2_mean"):
+            # Ginn's mean-orbit states: the J2 term (alpha_2, beta_2 motion of the mean frame)
+            # is ~1.2 m/s for this chief; they are not corrections of a real-chief LVLH state
+            assert 1e-3 < c.dv_norm_kms < 2e-3
+        else:
+            assert c.dv_norm_kms < 2e-5
 
 
 def test_correct_rejects_bad_options(capsys):

@@ -9,10 +9,10 @@ from scipy.integrate import solve_ivp
 
 from formopt.corrections.ss2 import (
     _particular_coeffs, ss2_alpha2_beta2, ss2_correction, ss2_drift_rate, ss2_eps, ss2_particular,
-    ss2_perturbation, ss2_solution, ss2_ydot_p0, ss2_ydot_p0_example6,
+    ss2_offset_acceleration, ss2_perturbation, ss2_solution, ss2_ydot_p0, ss2_ydot_p0_example6,
 )
 from formopt.corrections.vaddi import vaddi_perturbation, vaddi_ydot_p0
-from formopt.models.ss_solution import ss_bounded_ics, ss_constants, ss_j2_periodic, ss_matrix
+from formopt.models.ss_solution import ss_bounded_ics, ss_constants, ss_drift_free_ics, ss_j2_periodic, ss_matrix
 
 MU, RE, J2 = 398600.4418, 6378.137, 1.082626925638815e-3
 RC, INC = 8000.0, np.radians(35.0)
@@ -69,8 +69,8 @@ def test_requires_bounded_mhcw_ics_without_j2_term():
 def test_averaging_equals_harmonic_balance(theta0, inc):
     """Two independent exact routes to Y_p,t = 0: averaging (ss2_ydot_p0) and the particular
     solution's ICs (zero drift of q + Phi (x_p0 - q0) needs ydot_p0 = q_ydot(0) + 2nc q_x(0))."""
-    for x in (POS["deputy1"], POS["deputy2"], OTHER):
-        xb = ss_bounded_ics(x, C, theta0)
+    offs = [ss_drift_free_ics(x, C) for x in (OTHER, np.array([0.4, -3.0, 1.0, 2e-4, 0.0, -1e-3]))]
+    for xb in [ss_bounded_ics(x, C, theta0) for x in (POS["deputy1"], POS["deputy2"], OTHER)] + offs:
         q0 = ss2_particular(0.0, xb, C, theta0, inc)
         v = ss2_ydot_p0(xb, C, theta0, inc)
         assert q0[4] + 2 * N * C.c * q0[0] == pytest.approx(v, rel=1e-11)
@@ -78,10 +78,11 @@ def test_averaging_equals_harmonic_balance(theta0, inc):
 
 @pytest.mark.parametrize("theta0", [0.0, 0.7])
 @pytest.mark.parametrize("inc", [True, False])
-@pytest.mark.parametrize("name", ["deputy1", "other"])
+@pytest.mark.parametrize("name", ["deputy1", "other", "offset"])
 def test_perturbation_vs_integration_of_5_32(theta0, inc, name):
     x = POS["deputy1"] if name == "deputy1" else OTHER
-    xb = ss_bounded_ics(x, C, theta0)
+    # offset: bounded but not centred (xdot kept, y_off = 2 km): resonant parts at w cancel
+    xb = ss_drift_free_ics(OTHER, C) if name == "offset" else ss_bounded_ics(x, C, theta0)
     ref0 = xb + (ss_j2_periodic(0.0, C, theta0) if inc else 0.0)
     A = ss_matrix(N, C.s)
 
@@ -235,3 +236,63 @@ def test_app_d_harmonic_coefficients():
         assert ours == pytest.approx(printed, rel=1e-12), name
     d9_printed = (k * (2 * a2**2 + b2**2) + 2 * n * a2 * b2 * c) / (2 * k * D16)
     assert abs(d9_printed / coef(4 * k, 0)[0] - 1) > 0.1
+
+
+def _hcw_general(x, n):
+    """Averaged second-order drift-free ydot_p0 (per eps) of any bounded HCW state (derived in
+    formopt/corrections/ss2.py): (x0^2 - z0^2 - 2 y0^2)/(3n) + 2 y0 xdot0/(3n^2) - (xdot0^2 + zdot0^2)/(3n^3)."""
+    x0, y0, z0, xd, _, zd = x
+    return (x0**2 - z0**2 - 2 * y0**2) / (3 * n) + 2 * y0 * xd / (3 * n**2) - (xd**2 + zd**2) / (3 * n**3)
+
+
+def _errata_general(x, n):
+    """shared/ERRATA.md "general check": (4 x0^2 - 5 y0^2 - 4 z0^2)/(12 n) - zdot0^2/(3 n^3)."""
+    x0, y0, z0, _, _, zd = x
+    return (4 * x0**2 - 5 * y0**2 - 4 * z0**2) / (12 * n) - zd**2 / (3 * n**3)
+
+
+def test_general_bounded_hcw_state_with_along_track_offset():
+    """J2 = 0: ss2_ydot_p0 for bounded states with along-track offsets equals the closed form;
+    ERRATA's general check holds only for centred states (xdot0 = n y0 / 2); a pure offset y0
+    gives eps ydot_p0 = -n y0^2 / r_c (the term the check misses)."""
+    C0 = ss_constants(MU, RE, 0.0, RC, INC)
+    n, eps = C0.n, ss2_eps(MU, RC)
+    rng = np.random.default_rng(7)
+    for _ in range(6):
+        x = np.r_[rng.uniform(-3, 3, 3), rng.uniform(-3, 3) * n, 0.0, rng.uniform(-3, 3) * n]
+        xb = ss_drift_free_ics(x, C0)
+        assert ss2_ydot_p0(xb, C0) == pytest.approx(_hcw_general(xb, n), rel=1e-12)
+        xc = xb.copy()
+        xc[3] = n * xc[1] / 2  # centred
+        assert ss2_ydot_p0(xc, C0) == pytest.approx(_errata_general(xc, n), rel=1e-12)
+    pure = np.array([0.0, 2.0, 0.0, 0.0, 0.0, 0.0])
+    assert eps * ss2_ydot_p0(pure, C0) == pytest.approx(-n * 2.0**2 / RC, rel=1e-12)
+    assert abs(_errata_general(pure, n) / ss2_ydot_p0(pure, C0) - 1) > 0.3  # ERRATA misses it
+
+
+@pytest.mark.parametrize("j2", [0.0, J2])
+def test_offset_state_in_eq_5_27_without_forcing(j2, capsys):
+    """Relative ss2 (Eq. 5.27 without its J2 forcing), bounded state with a 2 km along-track
+    offset and out-of-plane motion: the correction removes the O(eps) drift; what is left is the
+    predicted O(eps^2) growth (q/2) F_y T^2 N of the truncated model, F_y = ss2_offset_acceleration."""
+    Cj = ss_constants(MU, RE, j2, RC, INC)
+    n, s, c = Cj.n, Cj.s, Cj.c
+    xb = ss_drift_free_ics(np.array([1.0, 2.0, -1.5, 0.0, 0.0, 1.0e-3]), Cj)
+    cr = ss2_correction(xb, Cj, 0.0, MU, RC, include_j2_terms=False)
+
+    def f(t, u):
+        x, y, z, xd, yd, zd, _ = u
+        return [xd, yd, zd, 2 * n * c * yd + (3 + 5 * s) * n * n * x + EPS * (y * y + z * z - 2 * x * x),
+                -2 * n * c * xd + 2 * EPS * x * y, -(1 + 3 * s) * n * n * z + 2 * EPS * x * z, y]
+    F = ss2_offset_acceleration(xb, Cj, MU, RC, 0.0, include_j2_terms=False)
+    q = (5 * s + 3) / (s - 1)
+    d0 = _drift(f, xb)
+    pred0 = 1e3 * T * ss2_drift_rate(xb, Cj, MU, RC, 0.0, 0.0, include_j2_terms=False)
+    for N in (5, 10):
+        d = _drift(f, cr.ics, N)
+        growth = 1e3 * 0.5 * q * F * T**2 * N
+        with capsys.disabled():
+            print(f"\n[ss2 offset J2={j2:g} N={N}] drift m/orbit: bounded ss state {d0:+.4f} (O(eps) {pred0:+.4f}), "
+                  f"corrected {d:+.5f}, predicted O(eps^2) growth {growth:+.5f}")
+        assert abs(d - growth) < 0.005 * abs(d0)
+    assert d0 == pytest.approx(pred0, rel=0.01)

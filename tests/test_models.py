@@ -70,14 +70,26 @@ def test_ss_without_j2_equals_hcw():
     a2 = propagate(get_model("ss2"), ch, X10, 5, 100)
     b2 = propagate(get_model("hcw2"), ch, X10, 5, 100)
     assert np.abs(a2.lvlh - b2.lvlh).max() < 1e-9 * np.abs(b2.lvlh).max()
+    for name, ref in (("ss_mean", b), ("ss2_mean", b2)):  # no J2: no mean-orbit forcing either
+        am = propagate(get_model(name), ch, X10, 5, 100, method="integrate")
+        assert np.abs(am.lvlh - ref.lvlh).max() < 1e-9 * np.abs(ref.lvlh).max(), name
+
+
+def test_ss_models_declare_their_capabilities():
+    for name in ("ss", "ss2", "ss_mean", "ss2_mean"):
+        m = get_model(name)
+        assert m.has_j2 and not m.keplerian and m.circular_chief
+        assert m.relative_to_chief == (not name.endswith("_mean"))
+    assert get_model("ss").param_names == ("n", "s") and get_model("ss2").param_names == ("n", "s", "eps")
 
 
 def test_ss_analytic_equals_integrated_ss():
     pytest.importorskip("formopt.models.ss_solution")
     ch = circular_chief(load_body())
-    a = propagate(get_model("ss"), ch, X10, 5, 100, method="analytic")
-    b = propagate(get_model("ss"), ch, X10, 5, 100, method="integrate")
-    assert np.abs(a.lvlh[:, :3] - b.lvlh[:, :3]).max() < 1e-9 * np.abs(b.lvlh[:, :3]).max()
+    for name in ("ss", "ss_mean"):
+        a = propagate(get_model(name), ch, X10, 5, 100, method="analytic")
+        b = propagate(get_model(name), ch, X10, 5, 100, method="integrate")
+        assert np.abs(a.lvlh[:, :3] - b.lvlh[:, :3]).max() < 1e-9 * np.abs(b.lvlh[:, :3]).max(), name
 
 
 def test_th_circular_equals_hcw():
@@ -143,7 +155,7 @@ def test_control_input_enters_every_model():
     ch = circular_chief(load_body("earth_twobody"))
     u = np.array([1e-7, -2e-7, 3e-7])
     moves = {}
-    for name in ("truth", "nonlinear", "hcw", "hcw2", "ss", "ss2", "th", "th2"):
+    for name in ("truth", "nonlinear", "hcw", "hcw2", "ss", "ss2", "ss_mean", "ss2_mean", "th", "th2"):
         m = get_model(name)
         a = propagate(m, ch, X10, 0.02, 200, u=u)
         b = propagate(m, ch, X10, 0.02, 200)

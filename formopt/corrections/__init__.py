@@ -4,46 +4,68 @@
 returns a :class:`Correction` (before, after, impulse, what the method predicts, and the model
 the method was derived for). Methods:
 
-=========  ==========================================================  ==================
-method     what it does (starting ICs it assumes)                       derived for model
-=========  ==========================================================  ==================
-hcw        zero the HCW radial offset: vy = -2 n x (Ginn Eq. 4.15)       hcw
-vaddi      hcw, then the second-order along-track correction of          hcw2
-           Vaddi-Vadali-Alfriend (Ginn Eq. 4.22-4.32, x2 errata)
-ss         bounded Schweighart-Sedwick ICs (Ginn Example 5), WITHOUT     ss
-           the mean-orbit J2 term by default (ERRATA: with it the
-           deputy drifts ~25.7 km/orbit against a real J2 chief)
-ss2        ss, then the perturbed-MHCW second-order correction           ss2
-           (Ginn Eq. 5.28-5.38, App. D, derived anew)
-th         TH periodicity, minimum-norm velocity correction              th
-           (Sengupta Eq. 18-20), any epoch f_i
-sengupta   th + eps * Delta on the along-track rate (Sengupta Eq. 35,    th2
-           Eq. 34 with the corrected last term)
-energy     minimum-norm single impulse restoring energy matching        nonlinear
-           (book Eq. 4.55-4.56); ``solve_for`` instead solves Eq. 4.37
-           for one component and lists every real root (Example 4.1)
-=========  ==========================================================  ==================
+==========  =========================================================  ==================
+method      what it does (starting ICs it assumes)                      derived for model
+==========  =========================================================  ==================
+hcw         zero the HCW radial offset: vy = -2 n x (Ginn Eq. 4.15)      hcw
+vaddi       hcw, then the second-order along-track correction of         hcw2
+            Vaddi-Vadali-Alfriend (Ginn Eq. 4.22-4.32, x2 errata)
+ss          drift-free in the relative MHCW model: vy = -2 n c x         ss
+            (c = sqrt(1 + s); one impulse along y, offsets kept)
+ss2         ss, then the O(eps) along-track correction of the relative  ss2
+            ss2 (Eq. 5.28-5.33 averaged anew, no J2 forcing terms,
+            along-track offsets included)
+ss_mean     Ginn Example 5 with the corrected mean-orbit J2 term:        ss_mean
+            bounded, centred in the forced Eq. 5.21 (mean-orbit frame)
+ss2_mean    ss_mean, then Ginn Eq. 5.28-5.38 / App. D / D.25 (errata     ss2_mean
+            applied, alpha_2 / beta_2 terms): bounded in Eq. 5.27
+th          TH periodicity, minimum-norm velocity correction             th
+            (Sengupta Eq. 18-20), any epoch f_i
+sengupta    th + eps * Delta on the along-track rate (Sengupta Eq. 35,   th2
+            Eq. 34 with the corrected last term)
+energy      minimum-norm single impulse restoring energy matching       nonlinear
+            (book Eq. 4.55-4.56); ``solve_for`` instead solves Eq. 4.37
+            for one component and lists every real root (Example 4.1)
+==========  =========================================================  ==================
+
+One registry (:data:`REGISTRY`, a :class:`MethodEntry` per method: function, derived-for model,
+equations, valid domain) defines them; ``METHODS``, ``DERIVED_FOR`` and ``EQUATIONS`` are derived
+from it. The ss family predicts ``drift_after_m_per_orbit`` (and, for ss2 with an along-track
+offset, ``drift_growth_m_per_orbit_per_orbit``): what the corrected state shows in the
+derived-for model with the CLI's drift estimator (mean y per chief period);
+:func:`predicted_drift_m_per_orbit` combines them for an N-orbit verification.
+The mean-orbit methods (ss_mean, ss2_mean) treat the state as Ginn does, relative to the mean
+circular reference orbit: used against a real J2 chief (truth) they drift ~25.7 km/orbit for the
+thesis' chief (ERRATA), by construction.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Optional
+from typing import Callable, Optional
 
 import numpy as np
 
 from ..elements import Chief
 
-METHODS = ("hcw", "vaddi", "ss", "ss2", "th", "sengupta", "energy")
-DERIVED_FOR = {"hcw": "hcw", "vaddi": "hcw2", "ss": "ss", "ss2": "ss2", "th": "th", "sengupta": "th2", "energy": "nonlinear"}
-EQUATIONS = {
-    "hcw": "Ginn Eq. 4.15, Table 4.1",
-    "vaddi": "Ginn Eq. 4.20-4.32 (Eq. 4.29-4.32 x2, ERRATA)",
-    "ss": "Ginn Eq. 5.13, 5.19, 5.22-5.25, Example 5 (corrected)",
-    "ss2": "Ginn Eq. 5.27-5.38, App. D, Example 6 (derived anew)",
-    "th": "Sengupta Eq. 16-22",
-    "sengupta": "Sengupta Eq. 30-36 (Eq. 34 last term corrected)",
-    "energy": "book Eq. 4.34-4.37, 4.55-4.56",
-}
+@dataclass(frozen=True)
+class MethodEntry:
+    """One correction method: its function ``(chief, x, **options) -> (after, predicted)``, the
+    model it was derived for (where its prediction holds and its verification is meaningful),
+    the seed equations and the states it is valid for."""
+
+    name: str
+    function: Callable
+    derived_for: str
+    equations: str
+    domain: str
+    options: tuple = ()
+
+
+REGISTRY: dict[str, MethodEntry] = {}
+
+
+def _register(name, function, derived_for, equations, domain, options=()):
+    REGISTRY[name] = MethodEntry(name, function, derived_for, equations, domain, tuple(options))
 
 
 @dataclass
@@ -115,32 +137,85 @@ def _ss_consts(chief: Chief):
     return ss_constants(b.mu, b.re, b.j2, el.a, el.i)
 
 
-def _ss(chief: Chief, x, mean_orbit_term: bool = False):
+def _ss(chief: Chief, x):
+    """Drift-free in the relative MHCW model ``ss``: ydot0 = -2 n c x0 (only; any along-track offset kept)."""
+    from ..models.ss_solution import ss_drift_free_ics, ss_secular_terms
+
+    c = _ss_consts(chief)
+    after = ss_drift_free_ics(x, c)
+    T = chief.period * 1e3
+    sec_b = ss_secular_terms(x, c, include_forcing=False)
+    sec_a = ss_secular_terms(after, c, include_forcing=False)
+    pred = {"s": c.s, "k_rad_s": c.k,
+            "ss_drift_before_m_per_orbit": sec_b.drift_rate * T, "ss_drift_after_m_per_orbit": sec_a.drift_rate * T,
+            "drift_before_m_per_orbit": sec_b.drift_rate * T, "drift_after_m_per_orbit": sec_a.drift_rate * T,
+            "y_off_after_km": sec_a.y_off}
+    return after, pred
+
+
+def _ss_mean(chief: Chief, x):
+    """Ginn Example 5 (corrected mean-orbit J2 term): bounded and centred in the forced Eq. 5.21 (``ss_mean``)."""
     from ..models.ss_solution import ss_bounded_ics, ss_secular_terms
 
     c = _ss_consts(chief)
     th0 = chief.elements.u
-    after = ss_bounded_ics(x, c, th0, include_j2_term=mean_orbit_term)
-    sec_b = ss_secular_terms(x, c, th0, include_forcing=mean_orbit_term)
-    sec_a = ss_secular_terms(after, c, th0, include_forcing=mean_orbit_term)
-    pred = {"s": c.s, "k_rad_s": c.k, "mean_orbit_j2_term": mean_orbit_term,
-            "ss_drift_before_m_per_orbit": sec_b.drift_rate * chief.period * 1e3,
-            "ss_drift_after_m_per_orbit": sec_a.drift_rate * chief.period * 1e3}
+    after = ss_bounded_ics(x, c, th0, include_j2_term=True)
+    T = chief.period * 1e3
+    sec_b = ss_secular_terms(x, c, th0, include_forcing=True)
+    sec_a = ss_secular_terms(after, c, th0, include_forcing=True)
+    pred = {"s": c.s, "k_rad_s": c.k, "mean_orbit_j2_term": True, "alpha2_km": c.alpha2, "beta2_km": c.beta2,
+            "ss_drift_before_m_per_orbit": sec_b.drift_rate * T, "ss_drift_after_m_per_orbit": sec_a.drift_rate * T,
+            "drift_before_m_per_orbit": sec_b.drift_rate * T, "drift_after_m_per_orbit": sec_a.drift_rate * T}
     return after, pred
 
 
-def _ss2(chief: Chief, x, include_j2_terms: bool = True):
-    from .ss2 import ss2_correction
+def _ss2(chief: Chief, x):
+    """``ss``, then the O(eps) along-track correction derived for the relative ``ss2`` (no J2 forcing)."""
+    from .ss2 import ss2_correction, ss2_drift_rate, ss2_offset_acceleration
 
-    xh, pred = _ss(chief, x, mean_orbit_term=False)
+    xh, pred = _ss(chief, x)
     c = _ss_consts(chief)
+    th0 = chief.elements.u
     try:
-        sc = ss2_correction(xh, c, chief.elements.u, chief.body.mu, chief.a, include_j2_terms=include_j2_terms)
+        sc = ss2_correction(xh, c, th0, chief.body.mu, chief.a, include_j2_terms=False)
     except ValueError as exc:
         raise CorrectionError(f"ss2: {exc}") from None
+    T = chief.period * 1e3
+    d_h = ss2_drift_rate(xh, c, chief.body.mu, chief.a, th0, 0.0, include_j2_terms=False) * T
+    F_y = ss2_offset_acceleration(xh, c, chief.body.mu, chief.a, th0, include_j2_terms=False)
+    q = (5.0 * c.s + 3.0) / (c.s - 1.0)
     pred.update({"eps_1_per_km_s2": sc.eps, "ydot_p0": sc.ydot_p0, "second_order_dvy_mps": sc.eps * sc.ydot_p0 * 1e3,
-                 "j2_periodic_terms_in_forcing": include_j2_terms})
+                 "j2_periodic_terms_in_forcing": False,
+                 "ss2_drift_of_ss_state_m_per_orbit": d_h,  # O(eps): the ss-corrected state flown in ss2
+                 "drift_after_m_per_orbit": 0.0,  # O(eps) drift removed; O(eps^2) growth below
+                 "offset_along_track_accel_km_s2": F_y,
+                 "drift_growth_m_per_orbit_per_orbit": 0.5 * q * F_y * chief.period**2 * 1e3})
+    del pred["drift_before_m_per_orbit"]  # the linear ss value is not the ss2 drift of an unbounded state
     return sc.ics, pred
+
+
+def _ss2_mean(chief: Chief, x):
+    """Ginn Eq. 5.28-5.38 / App. D / D.25 (errata applied): Example 5's state (``ss_mean``) plus the
+    O(eps) correction with the alpha_2 / beta_2 J2 terms, bounded in the forced Eq. 5.27 (``ss2_mean``)."""
+    from ..models.ss_solution import ss_bounded_ics, ss_j2_periodic
+    from .ss2 import ss2_correction, ss2_drift_rate
+
+    xb, pred = _ss_mean(chief, x)
+    c = _ss_consts(chief)
+    th0 = chief.elements.u
+    x_h0 = xb - ss_j2_periodic(0.0, c, th0)  # the homogeneous (bounded, centred) part of Eq. 5.21's motion
+    try:
+        sc = ss2_correction(x_h0, c, th0, chief.body.mu, chief.a, include_j2_terms=True)
+    except ValueError as exc:
+        raise CorrectionError(f"ss2_mean: {exc}") from None
+    T = chief.period * 1e3
+    d_h = ss2_drift_rate(x_h0, c, chief.body.mu, chief.a, th0, 0.0, include_j2_terms=True) * T
+    pred.update({"eps_1_per_km_s2": sc.eps, "ydot_p0": sc.ydot_p0, "second_order_dvy_mps": sc.eps * sc.ydot_p0 * 1e3,
+                 "j2_periodic_terms_in_forcing": True,
+                 "ss2_drift_of_ss_state_m_per_orbit": d_h,
+                 "drift_after_m_per_orbit": 0.0})
+    del pred["drift_before_m_per_orbit"]
+    return sc.ics_mean_orbit, pred
 
 
 def _th(chief: Chief, x):
@@ -208,42 +283,82 @@ def _energy(chief: Chief, x, solve_for: Optional[str] = None):
     return after, pred
 
 
+_register("hcw", lambda ch, x: _hcw(ch, x), "hcw", "Ginn Eq. 4.15, Table 4.1",
+          "any LVLH state about a circular chief")
+_register("vaddi", lambda ch, x: _vaddi(ch, x), "hcw2", "Ginn Eq. 4.20-4.32 (Eq. 4.29-4.32 x2, ERRATA)",
+          "any LVLH state about a circular chief (the hcw-bounded state is corrected)")
+_register("ss", lambda ch, x: _ss(ch, x), "ss", "Ginn Eq. 5.13, 5.19, 5.21 (relative, unforced), 5.24 secular term",
+          "any LVLH state about a circular J2 chief; along-track offsets kept")
+_register("ss2", lambda ch, x: _ss2(ch, x), "ss2",
+          "Ginn Eq. 5.27 (relative, no J2 forcing), 5.28-5.33 averaged anew (along-track offsets included)",
+          "any LVLH state about a circular J2 chief; along-track offsets kept")
+_register("ss_mean", lambda ch, x: _ss_mean(ch, x), "ss_mean", "Ginn Eq. 5.13, 5.19, 5.22-5.25, Example 5 (corrected)",
+          "positions about the MEAN circular reference orbit (Ginn's frame); not a real-chief LVLH state")
+_register("ss2_mean", lambda ch, x: _ss2_mean(ch, x), "ss2_mean",
+          "Ginn Eq. 5.27-5.38, App. D, D.25, Example 6 (errata applied)",
+          "positions about the MEAN circular reference orbit (Ginn's frame); not a real-chief LVLH state")
+_register("th", lambda ch, x, rho0=None: _th(ch, x), "th", "Sengupta Eq. 16-22", "any LVLH state, any eccentricity and epoch f_i")
+_register("sengupta", lambda ch, x, rho0=None: _sengupta(ch, x, rho0), "th2",
+          "Sengupta Eq. 30-36 (Eq. 34 last term corrected)", "any LVLH state, any eccentricity and epoch f_i", ("rho0",))
+_register("energy", lambda ch, x, solve_for=None: _energy(ch, x, solve_for), "nonlinear",
+          "book Eq. 4.34-4.37, 4.55-4.56", "states with a real energy-matching impulse (|r_d| < 2 a0)", ("solve_for",))
+
+METHODS = tuple(REGISTRY)
+DERIVED_FOR = {k: e.derived_for for k, e in REGISTRY.items()}
+EQUATIONS = {k: e.equations for k, e in REGISTRY.items()}
+
+
+def predicted_drift_m_per_orbit(corr: "Correction", orbits: float) -> Optional[float]:
+    """The along-track drift (m/orbit, mean-y estimator over ``orbits`` chief periods) that the
+    corrected state shows in the model the method was derived for, as the method predicts it:
+    ``drift_after_m_per_orbit`` plus, where the model has a constant along-track acceleration
+    (ss2 with an along-track offset), ``drift_growth_m_per_orbit_per_orbit`` x orbits
+    (y = c t^2 has the mean-y slope c T^2 N over N periods). None if the method predicts none."""
+    p = corr.predicted
+    if "drift_after_m_per_orbit" not in p:
+        return None
+    return float(p["drift_after_m_per_orbit"] + p.get("drift_growth_m_per_orbit_per_orbit", 0.0) * orbits)
+
+
 class CorrectionError(ValueError):
     """A correction that cannot be applied to this state (the message says why)."""
 
 
 def apply(method: str, chief: Chief, x_lvlh, *, solve_for: Optional[str] = None, mean_orbit_term: bool = False,
-          include_j2_terms: bool = True, rho0: Optional[float] = None) -> Correction:
+          include_j2_terms: Optional[bool] = None, rho0: Optional[float] = None) -> Correction:
     """Correct the deputy LVLH state ``x_lvlh`` (km, km/s) at the chief's epoch with ``method``.
 
     Options: ``solve_for`` (energy: solve Eq. 4.37 for that component), ``mean_orbit_term``
-    (ss: add the Example 5 mean-orbit J2 term; bounded only in the mean-orbit models),
-    ``include_j2_terms`` (ss2: keep the J2 periodic terms of the MHCW motion in the forcing, as
-    Ginn does; default True: measured in truth over 30 orbits for the thesis' deputy 1 it leaves
-    -33.2 m/orbit against -48.8 m/orbit without them), ``rho0`` (sengupta: the TH scale in km used
-    to report eps and Delta; the corrected state does not depend on it; default |rho(0)|).
+    (ss: True gives the ``ss_mean`` correction, Example 5 with the mean-orbit J2 term, bounded
+    only in Ginn's mean-orbit model ss_mean; the returned Correction then names ``model``
+    ss_mean), ``include_j2_terms`` (ss2 / ss2_mean: the alpha_2 / beta_2 J2 terms in the
+    second-order forcing belong to the model: absent from the relative ss2, present in
+    ss2_mean; None = the model's own, a contradicting value is an error), ``rho0`` (sengupta:
+    the TH scale in km used to report eps and Delta; the corrected state does not depend on it;
+    default |rho(0)|). ``predicted["drift_after_m_per_orbit"]`` (ss family) is the along-track
+    drift of the corrected state in the derived-for model (mean-y estimator over chief periods).
     """
     x = np.asarray(x_lvlh, float).copy()
-    if method not in METHODS:
+    if method not in REGISTRY:
         raise CorrectionError(f"--method: unknown method {method!r} (known: {', '.join(METHODS)})")
-    if method == "hcw":
-        after, pred = _hcw(chief, x)
-    elif method == "vaddi":
-        after, pred = _vaddi(chief, x)
-    elif method == "ss":
-        after, pred = _ss(chief, x, mean_orbit_term)
-    elif method == "ss2":
-        after, pred = _ss2(chief, x, include_j2_terms)
-    elif method == "th":
-        after, pred = _th(chief, x)
-    elif method == "sengupta":
-        after, pred = _sengupta(chief, x, rho0)
-    else:
-        after, pred = _energy(chief, x, solve_for)
+    name = method
+    if method == "ss" and mean_orbit_term:
+        name = "ss_mean"
+    if include_j2_terms is not None and method in ("ss2", "ss2_mean") and include_j2_terms != (method == "ss2_mean"):
+        raise CorrectionError(f"{method}: include_j2_terms={include_j2_terms} contradicts the model it is derived for "
+                              f"(the J2 periodic terms are {'absent from ss2' if method == 'ss2' else 'part of ss2_mean'}); "
+                              f"use --method {'ss2_mean' if method == 'ss2' else 'ss2'}")
+    entry = REGISTRY[name]
+    kw = {}
+    if "solve_for" in entry.options:
+        kw["solve_for"] = solve_for
+    if "rho0" in entry.options:
+        kw["rho0"] = rho0
+    after, pred = entry.function(chief, x, **kw)
     corr = Correction(method=method, before=x, after=np.asarray(after, float), predicted=pred,
-                      model=DERIVED_FOR[method], equations=EQUATIONS[method])
+                      model=entry.derived_for, equations=entry.equations)
     corr.predicted["dv_mps"] = corr.dv_norm_kms * 1e3
     return corr
 
 
-__all__ = ["apply", "Correction", "CorrectionError", "METHODS", "DERIVED_FOR", "EQUATIONS"]
+__all__ = ["apply", "predicted_drift_m_per_orbit", "Correction", "CorrectionError", "MethodEntry", "REGISTRY", "METHODS", "DERIVED_FOR", "EQUATIONS"]

@@ -29,17 +29,30 @@ It vanishes for x_p(0) = 0 and
 w, 2k, n sqrt(1 + 3s)); no small divisor other than 4k^2 - w^2 = 4k^2 - n^2 + n^2 s appears
 (as in Ginn's D.25). For J2 = 0 this is the HCW result of :mod:`formopt.corrections.vaddi`.
 
-Reference motion x_h (which starting ICs are assumed):
-``x_h0`` must be the bounded MHCW state WITHOUT the mean-orbit J2 term, i.e.
-``ss_bounded_ics(x0, consts, theta0)`` (default ``include_j2_term=False``): its homogeneous MHCW
-motion is bounded and centred. ERRATA: Example 5's mean-orbit J2 term in ydot makes the deputy
-drift ~25.7 km/orbit against a truth model with a real J2 chief, so x_h0 is the useful warm start.
-The reference trajectory is x_h(t) = Phi(t) x_h0 + [include_j2_terms] p(t), where p is the
-periodic J2 particular solution [alpha_2 cos 2theta, beta_2 sin 2theta, 0, ...] of Eq. 5.21
-(alpha_2, beta_2: ERRATA's cos 2kt / sin 2kt amplitudes). With ``include_j2_terms=True`` x_h is a
-bounded solution of Eq. 5.21 (mean-orbit frame) that starts at x_h0 + p(0); Ginn's App. D uses
-the same motion but parametrises it by its total initial position x_h0 + p(0). With
-``include_j2_terms=False`` x_h is the homogeneous MHCW motion (J2 periodic terms dropped from u_h).
+Along-track offsets (general bounded state): a bounded homogeneous MHCW state (ydot0 = -2nc x0)
+may carry an along-track offset y_off = y0 - 2nc xdot0 / w^2; it enters y_h as a zero-frequency
+term, so <u_x> gains y_off^2 and <F> gains 2 y_off xdot0 / w^2, while the resonant parts it creates
+at w (u_y = 2 y_off x_h, u_x = 2 y_off y_h) cancel in g h + u_x because y_h' = -g x_h. In the HCW
+limit (s = 0) this gives, in the initial state,
+
+    ydot_p0 = (x0^2 - z0^2 - 2 y0^2) / (3n) + 2 y0 xdot0 / (3 n^2) - (xdot0^2 + zdot0^2) / (3 n^3),
+
+which for a centred state (xdot0 = n y0 / 2) is ERRATA's general check and for a pure offset has
+eps ydot_p0 = -n y0^2 / r_c. At O(eps^2) the offset leaves a constant along-track acceleration
+(:func:`ss2_offset_acceleration`), a growing drift of the truncated model itself.
+
+Reference motion x_h (which starting ICs are assumed), by model:
+- relative ``ss2`` (method ss2): x_h0 = ``ss_drift_free_ics(x0, consts)`` (or any bounded
+  homogeneous MHCW state), ``include_j2_terms=False``: x_h is the homogeneous MHCW motion, as
+  in Eq. 5.27 without its J2 forcing; the corrected state is ``ics``.
+- mean-orbit ``ss2_mean`` (method ss2_mean, Ginn's Example 6): the bounded, centred Eq. 5.21
+  motion x_h(t) = Phi(t) x_h0 + p(t), p the periodic J2 particular solution
+  [alpha_2 cos 2theta, beta_2 sin 2theta, 0, ...] (ERRATA's cos 2kt / sin 2kt amplitudes), with
+  x_h0 = ss_bounded_ics(x0, consts, theta0, include_j2_term=True) - p(0), ``include_j2_terms=True``;
+  the corrected state in Eq. 5.27's frame is ``ics_mean_orbit`` (Ginn's App. D parametrises the
+  same motion by its total initial position x_h0 + p(0)).
+ERRATA: Eq. 5.27 started from Example 5's ICs without the mean-orbit J2 term drifts tens of km
+per orbit at zeroth order: the O(eps) correction needs the bounded ICs of the model it corrects.
 """
 from __future__ import annotations
 
@@ -56,6 +69,7 @@ __all__ = [
     "ss2_reference_terms",
     "ss2_ydot_p0",
     "ss2_drift_rate",
+    "ss2_offset_acceleration",
     "SS2Correction",
     "ss2_correction",
     "ss2_ydot_p0_example6",
@@ -99,26 +113,28 @@ def ss2_reference_terms(x_h0, consts, theta0: float = 0.0, include_j2_terms: boo
                         check: bool = True) -> _Trig:
     """Trigonometric coefficients (km) of the reference motion x_h(t) (see module docstring).
 
-    Homogeneous bounded part (w = n sqrt(1 - s), g = 2nc, w_z = n sqrt(1 + 3s)):
-    x = x0 cos wt + (xd0/w) sin wt, y = y0 cos wt - (g x0/w) sin wt, z = z0 cos w_z t + (zd0/w_z) sin w_z t;
+    Homogeneous bounded part (w = n sqrt(1 - s), g = 2nc, w_z = n sqrt(1 + 3s); ydot0 = -g x0):
+    x = x0 cos wt + (xd0/w) sin wt, y = y_off + (g xd0/w^2) cos wt - (g x0/w) sin wt with the
+    along-track offset y_off = y0 - g xd0/w^2 (a zero-frequency term), z = z0 cos w_z t + (zd0/w_z) sin w_z t;
     J2 part (if include_j2_terms): x += a2 cos 2theta, y += b2 sin 2theta, theta = theta0 + k t.
-    Raises ValueError if x_h0 is not a bounded, centred homogeneous MHCW state (relative 1e-5).
+    Raises ValueError if x_h0 is not a bounded homogeneous MHCW state (ydot0 + g x0 = 0, relative 1e-5).
     """
     x0 = np.asarray(x_h0, dtype=float)
     n, s, k = consts.n, consts.s, consts.k
     g = 2.0 * n * np.sqrt(1.0 + s)
     w = n * np.sqrt(1.0 - s)
     wz = n * np.sqrt(1.0 + 3.0 * s)
+    h = x0[4] + g * x0[0]
+    y_off = x0[1] - g * x0[3] / w**2
     if check:
-        h = x0[4] + g * x0[0]
-        y_off = x0[1] - g * x0[3] / w**2
         scale = max(np.linalg.norm(x0[:3]), np.linalg.norm(x0[3:]) / n, 1e-300)
-        if abs(h) / n > _BOUNDED_RTOL * scale or abs(y_off) > _BOUNDED_RTOL * scale:
+        if abs(h) / n > _BOUNDED_RTOL * scale:
             raise ValueError(
-                f"x_h0 is not a bounded centred MHCW state (ydot + 2nc x = {h:.3e} km/s, y_off = {y_off:.3e} km); "
-                "use formopt.models.ss_solution.ss_bounded_ics(x0, consts, theta0) (without the mean-orbit J2 term)")
+                f"x_h0 is not a bounded MHCW state (ydot + 2nc x = {h:.3e} km/s); use "
+                "formopt.models.ss_solution.ss_drift_free_ics or ss_bounded_ics(x0, consts, theta0) "
+                "(without the mean-orbit J2 term)")
     X = [(w, x0[0], x0[3] / w)]
-    Y = [(w, x0[1], -g * x0[0] / w)]
+    Y = [(0.0, y_off, 0.0), (w, g * x0[3] / w**2, -g * x0[0] / w)]
     Z = [(wz, x0[2], x0[5] / wz)]
     if include_j2_terms:
         a2, b2 = ss2_alpha2_beta2(consts)
@@ -129,7 +145,8 @@ def ss2_reference_terms(x_h0, consts, theta0: float = 0.0, include_j2_terms: boo
 
 
 def _mean_square(terms) -> float:
-    return sum(0.5 * (a * a + b * b) for _, a, b in terms)
+    """<(sum a cos wt + b sin wt)^2> for distinct frequencies (a zero-frequency term counts a^2)."""
+    return sum(a * a if w == 0.0 else 0.5 * (a * a + b * b) for w, a, b in terms)
 
 
 def _mean_F(X, Y) -> float:
@@ -172,6 +189,43 @@ def ss2_drift_rate(x_h0, consts, mu: float, r_c: float, theta0: float = 0.0, ydo
     return float(ss2_eps(mu, r_c) * (5.0 * s + 3.0) / (s - 1.0) * (ydot_p0 - star))
 
 
+def ss2_offset_acceleration(x_h0, consts, mu: float, r_c: float, theta0: float = 0.0,
+                            include_j2_terms: bool = True) -> float:
+    """O(eps^2) constant along-track acceleration (km/s^2) of the drift-free Eq. 5.27 motion:
+    F_y = 2 eps^2 <x_h y_p + x_p y_h> (the mean of the O(eps^2) part of 2 eps x y).
+
+    x_p is the drift-free perturbation (:func:`ss2_perturbation`, x_p0 = [0,0,0,0,ydot_p0,0]),
+    whose means are taken exactly from its frequency content (harmonic balance + homogeneous
+    part). It vanishes for a centred x_h (y_off = 0: y' + g x is then the mean of a quasi-periodic
+    motion's momentum) and is set by the along-track offset y_off (the constant term of y_h):
+    for a pure HCW offset the drift-free motion has <x> = -eps <u_x> / ((3+5s) n^2) = -y_off^2 / (2 r_c)
+    (the orbit's curvature) and F_y = 2 eps <x> y_off = -(3/2) n^2 y_off^3 / r_c^2. The full
+    gravity field cancels it with cubic terms the second-order model lacks: it is a property of
+    the truncated model that no velocity change removes. In MHCW a constant F_y gives
+    y = (q/2) F_y t^2 (q = (5s + 3)/(s - 1)), a growing drift whose mean-y slope over N chief
+    periods T is (q/2) F_y T^2 N.
+    """
+    n, s = consts.n, consts.s
+    g = 2.0 * n * np.sqrt(1.0 + s)
+    w = n * np.sqrt(1.0 - s)
+    wz = n * np.sqrt(1.0 + 3.0 * s)
+    tr = ss2_reference_terms(x_h0, consts, theta0, include_j2_terms)
+    Xh, Yh = _to_exp(tr.x), _to_exp(tr.y)
+    v = ss2_ydot_p0(x_h0, consts, theta0, include_j2_terms)
+    co = _particular_coeffs(x_h0, consts, theta0, include_j2_terms)
+    q0 = ss2_particular(0.0, x_h0, consts, theta0, include_j2_terms)
+    d = np.array([0.0, 0.0, 0.0, 0.0, v, 0.0]) - q0  # homogeneous part Phi(t) d (bounded: d4 + g d0 = 0)
+    Xp = [(f, X) for f, X, _, _ in co] + _to_exp([(w, d[0], d[3] / w)])
+    Yp = [(f, Y) for f, _, Y, _ in co] + _to_exp([(0.0, d[1] - g * d[3] / w**2, 0.0), (w, g * d[3] / w**2, -g * d[0] / w)])
+    del wz
+    tol = 1e-9 * n
+
+    def mean_prod(A, B):
+        return sum((Ca * Cb for fa, Ca in A for fb, Cb in B if abs(fa + fb) <= tol), 0.0)
+    eps = ss2_eps(mu, r_c)
+    return float(np.real(2.0 * eps**2 * (mean_prod(Xh, Yp) + mean_prod(Xp, Yh))))
+
+
 class SS2Correction(NamedTuple):
     """ics: x_h0 + eps [0,0,0,0,ydot_p0,0] (LVLH, km, km/s), the warm start relative to the chief;
     ydot_p0: per unit eps (km^2 s); eps: 3 mu / (2 r_c^4); ics_mean_orbit: the same correction on
@@ -194,13 +248,13 @@ def ss2_correction(x_h0, consts, theta0: float, mu: float, r_c: float,
                    include_j2_terms: bool = True) -> SS2Correction:
     """Second-order-gravity correction of bounded MHCW ICs (Ginn Sec. 5.2, Example 6, corrected).
 
-    Assumes x_h0 = ``ss_bounded_ics(x0, consts, theta0)`` (bounded MHCW ICs WITHOUT the
-    mean-orbit J2 term; LVLH km, km/s), theta0 the chief argument of latitude at t = 0 (rad),
-    mu (km^3/s^2) and r_c (km) giving eps = 3 mu / (2 r_c^4). ``include_j2_terms`` keeps the
-    alpha_2 / beta_2 J2 periodic terms of the MHCW solution in the forcing u_h (Ginn's choice);
-    False drops them (u_h from the homogeneous MHCW motion only). Returns the corrected ICs
-    ``ics`` = x_h0 + eps [0,0,0,0,ydot_p0,0] and ``ydot_p0``; for a check in Eq. 5.27 itself
-    (mean-orbit frame) start from ``ics_mean_orbit``.
+    Assumes x_h0 a bounded homogeneous MHCW state (ydot0 = -2nc x0; along-track offset allowed;
+    LVLH km, km/s), theta0 the chief argument of latitude at t = 0 (rad), mu (km^3/s^2) and
+    r_c (km) giving eps = 3 mu / (2 r_c^4). ``include_j2_terms`` keeps the alpha_2 / beta_2 J2
+    periodic terms of Eq. 5.21's motion in the forcing u_h (Ginn's Eq. 5.27, model ss2_mean);
+    False drops them (relative ss2: u_h from the homogeneous MHCW motion only). Returns
+    ``ics`` = x_h0 + eps [0,0,0,0,ydot_p0,0] (the relative ss2 state when include_j2_terms is
+    False) and ``ics_mean_orbit`` = x_h0 + p(0) + the same (the ss2_mean state in Eq. 5.27's frame).
     """
     x0 = np.asarray(x_h0, dtype=float)
     eps = ss2_eps(mu, r_c)
@@ -285,8 +339,18 @@ def _particular_coeffs(x_h0, consts, theta0, include_j2_terms):
         Ux, Uy, Uz = amp(ux, w), amp(uy, w), amp(uz, w)
         if Ux == 0 and Uy == 0 and Uz == 0:
             continue
-        if abs(w) > tol and (abs(abs(w) - np.sqrt(w2)) <= tol or abs(abs(w) - np.sqrt(wz2)) <= tol):
-            raise ValueError(f"u_h has a component at a natural frequency ({w:.6e} rad/s): exact resonance")
+        if abs(w) > tol and abs(abs(w) - np.sqrt(wz2)) <= tol and Uz != 0:
+            raise ValueError(f"u_z has a component at the cross-track frequency ({w:.6e} rad/s): exact resonance")
+        if abs(w) > tol and abs(abs(w) - np.sqrt(w2)) <= tol:
+            # in-plane natural frequency (from an along-track offset: u_y = 2 y_off x_h, u_x = 2 y_off y_h):
+            # the MHCW operator is singular there, the forcing is consistent (g h + u_x has no
+            # component at w, since y_h' = -g x_h), so take the particular solution with Y = 0
+            Xp, Yp = Uy / (1j * g * w), 0.0
+            if abs(-(w * w + a * n * n) * Xp - Ux) > 1e-8 * (abs(Ux) + abs(g * w * Xp)) + 1e-300:
+                raise ValueError(f"u_h has an inconsistent component at the in-plane frequency ({w:.6e} rad/s): exact resonance")
+            Zp = 0.0 if abs(abs(w) - np.sqrt(wz2)) <= tol else Uz / (wz2 - w * w)  # HCW limit: w = w_z, Uz = 0 there
+            out.append((w, Xp, Yp, Zp))
+            continue
         if abs(w) <= tol:
             if abs(Uy) > 1e-12 * (abs(Ux) + 1e-300):
                 raise ValueError("u_y = 2 x_h y_h has a non-zero mean: x_h is not bounded")

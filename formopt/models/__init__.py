@@ -9,8 +9,13 @@ hcw         Hill-Clohessy-Wiltshire (+ closed-form STM)          models/hcw.py
 hcw2        second-order nonlinear HCW                           models/hcw.py
 th          Tschauner-Hempel in true anomaly (+ YA STM)          models/th.py
 th2         TH with the O(eps) quadratic term                    models/th.py
-ss          Schweighart-Sedwick J2-modified HCW (+ solution)     models/ss.py
-ss2         perturbed MHCW (quadratic differential gravity)      models/ss.py
+ss          Schweighart-Sedwick MHCW relative to the J2 chief    models/ss.py
+            (homogeneous Eq. 5.21, + closed-form STM)
+ss2         ss + quadratic differential gravity (Eq. 5.27        models/ss.py
+            without its J2 forcing)
+ss_mean     Ginn's forced MHCW about the mean circular           models/ss.py
+            reference orbit (Eq. 5.21, + closed form)
+ss2_mean    Ginn's perturbed forced MHCW (Eq. 5.27)              models/ss.py
 ==========  ===================================================  =====================
 
 ``get_model(name, **options)`` builds a model once and caches it.
@@ -21,7 +26,7 @@ from functools import lru_cache
 
 from .base import LVLH_NAMES, Model
 
-MODEL_NAMES = ("truth", "nonlinear", "hcw", "hcw2", "th", "th2", "ss", "ss2")
+MODEL_NAMES = ("truth", "nonlinear", "hcw", "hcw2", "th", "th2", "ss", "ss2", "ss_mean", "ss2_mean")
 
 
 @lru_cache(maxsize=None)
@@ -43,10 +48,10 @@ def _build(name: str, options: tuple) -> Model:
         from . import th
 
         return th.build_th(**opts) if name == "th" else th.build_th2(**opts)
-    if name in ("ss", "ss2"):
+    if name in ("ss", "ss2", "ss_mean", "ss2_mean"):
         from . import ss
 
-        return ss.build_ss() if name == "ss" else ss.build_ss2()
+        return ss.build(name)
     raise KeyError(name)
 
 

@@ -13,6 +13,12 @@ propagation, analytic corrections and every NLP reuse the same function. A model
   state and the deputy's LVLH state [x, y, z, vx, vy, vz] (km, km/s);
 - ``eci(chief, s, X)``: chief and deputy ECI states where the model has them, else None;
 - optionally ``analytic(chief, x0_lvlh, s)``: a closed-form solution (STM) in LVLH.
+
+Capabilities: ``has_j2`` (the model carries J2 effects), ``keplerian`` (no J2 anywhere: the
+chief's orbit is a Kepler orbit, energy matching and exact-period closure apply),
+``circular_chief`` (valid only about a circular chief), ``relative_to_chief`` (the state is the
+deputy relative to the real chief, so a deputy at the origin stays there; False for models
+written about a mean reference orbit, e.g. ``ss_mean``, whose forcing also moves the chief).
 """
 from __future__ import annotations
 
@@ -45,6 +51,7 @@ class Model:
     has_j2: bool = False
     keplerian: bool = True
     circular_chief: bool = True
+    relative_to_chief: bool = True
     extra: dict = field(default_factory=dict)
 
     @property

@@ -1,7 +1,10 @@
 """Closed-form solution of the Schweighart-Sedwick J2-modified HCW (MHCW) equations.
 
-Pure numpy (no CasADi). Frame: LVLH/Hill of the *mean* circular reference orbit (x radial,
-y along-track, z orbit normal); units km, s, rad. Seed: Ginn (2006) Sec. 5.1, Eq. 5.13, 5.19,
+Pure numpy (no CasADi). Frame: LVLH/Hill (x radial, y along-track, z orbit normal); units km, s,
+rad. The forced solution (Eq. 5.21 with its J2 forcing, :func:`ss_solution`, model ``ss_mean``) is
+written in the frame of the *mean* circular reference orbit; the homogeneous STM (:func:`ss_stm`,
+model ``ss``) is the motion relative to the real J2 chief (the forcing, common to chief and
+deputy, cancels in the difference). Seed: Ginn (2006) Sec. 5.1, Eq. 5.13, 5.19,
 5.21-5.25, Appendix C, with the corrections of ``shared/ERRATA.md`` (each one verified in
 ``tests/test_ss_solution.py``):
 
@@ -37,6 +40,7 @@ __all__ = [
     "ss_forced",
     "ss_solution",
     "ss_bounded_ics",
+    "ss_drift_free_ics",
     "SSSecular",
     "ss_secular_terms",
 ]
@@ -285,16 +289,16 @@ def ss_bounded_ics(x0, consts: SSConstants, theta0: float = 0.0,
 
     * ``include_j2_term=False`` (default): xdot0 = y0 n (1 - s) / (2 sqrt(1 + s)) and
       ydot0 = -2 n sqrt(1 + s) x0: the *homogeneous* MHCW motion is bounded and centred
-      (zero drift, zero x and y offset). This is the useful warm start against a truth model
-      with a real J2-perturbed chief; it is NOT bounded in Eq. 5.21 / 5.27, whose J2 forcing is
-      measured from the mean reference orbit (that would drift about 25.7 km per orbit for the
-      thesis chief, see ERRATA).
+      (zero drift, zero x and y offset) in the relative model ``ss``; it is NOT bounded in
+      Eq. 5.21 / 5.27 (models ss_mean / ss2_mean), whose J2 forcing is measured from the mean
+      reference orbit. (The ``ss`` correction changes only ydot: :func:`ss_drift_free_ics`.)
     * ``include_j2_term=True``: the full Eq. 5.21 solution (forcing included) is bounded and
       centred. At theta0 = 0 this is Example 5 with the corrected mean-orbit term,
       ydot0 = -2 n sqrt(1 + s) x0 + 3 n^2 J2 Re^2 (1 - cos 2i) / (8 k r_c); for a general
       theta0 it is p(0) + [homogeneous bounded state through x0 - p(0)], p = ss_j2_periodic
       (equivalently ydot0 = -g x0 - Fy cos 2theta0 / (2k), xdot0 = (y0 - b2 sin 2theta0) w^2/g
-      - 2k a2 sin 2theta0). Use it only in the mean-orbit models (Eq. 5.21, 5.27).
+      - 2k a2 sin 2theta0). Use it only in the mean-orbit models ss_mean, ss2_mean (Eq. 5.21,
+      5.27): against a real J2 chief it drifts about 25.7 km per orbit for the thesis chief (ERRATA).
     """
     x0 = np.asarray(x0, dtype=float)
     n, s = consts.n, consts.s
@@ -304,4 +308,18 @@ def ss_bounded_ics(x0, consts: SSConstants, theta0: float = 0.0,
     xm, ym = x0[0] - p0[0], x0[1] - p0[1]
     out[3] = ym * n * (1.0 - s) / (2.0 * c) + p0[3]
     out[4] = -2.0 * n * c * xm + p0[4]
+    return out
+
+
+def ss_drift_free_ics(x0, consts: SSConstants) -> np.ndarray:
+    """Drift-free state of the relative (homogeneous) MHCW model ``ss`` with one impulse along y.
+
+    The homogeneous solution's secular along-track rate is (5s + 3)/(s - 1) h with
+    h = ydot0 + 2 n c x0 (corrected Ginn Eq. 5.24 without the forcing, :func:`ss_secular_terms`
+    with include_forcing=False); it is the only secular term, so the minimum-norm impulse that
+    removes it is dv = -h e_y: ydot0 = -2 n sqrt(1 + s) x0, every other component kept (an
+    along-track offset y_off = y0 - 2nc xdot0 / w^2 remains, bounded). LVLH km, km/s.
+    """
+    out = np.asarray(x0, dtype=float).copy()
+    out[4] = -2.0 * consts.n * consts.c * out[0]
     return out
