@@ -107,7 +107,9 @@ def test_vaddi_leader_follower_hcw2_acceleration_and_nonlinear(y_off):
     assert criterion(n0, n1) and abs(n0) > 50.0
 
 
-TH_CASES = [(e, f) for e in (0.0, 0.1, 0.4, 0.7) for f in (0.0, 100.0, 200.0)]
+_TH_FAST = {(0.0, 0.0), (0.1, 100.0), (0.4, 200.0), (0.7, 0.0), (0.7, 200.0)}
+TH_CASES = [(e, f) if (e, f) in _TH_FAST else pytest.param(e, f, marks=pytest.mark.slow)
+            for e in (0.0, 0.1, 0.4, 0.7) for f in (0.0, 100.0, 200.0)]
 
 
 @pytest.mark.parametrize("e,f", TH_CASES)
@@ -121,3 +123,100 @@ def test_th_and_energy_in_their_models(method, e, f):
         d0, d1 = drift_m(model, ch, x), drift_m(model, ch, c.after)
         assert criterion(d0, d1), (g, d0, d1)
         assert not [k for k in c.predicted if "drift" in k]  # nothing to compare: no drift figure printed
+
+
+def test_leader_follower_vaddi_equals_energy_root_and_sengupta_e0():
+    """Three independent routes give the leader-follower second-order term eps ydot_p0 = -n y_off^2 / a:
+    vaddi's averaged formula, the exact energy-matching root for vy (book Eq. 4.37) and Sengupta's
+    Delta (Eq. 34) at e -> 0; they agree to O(y_off / a)."""
+    ch = chief()
+    for y_off in (1.0, 10.0):
+        x = state(ch, 0.0, 0.0, 0.0, 0.0, y_off=y_off)
+        dv_v = apply("vaddi", ch, x).dv_kms[1]
+        assert dv_v == pytest.approx(-ch.n * y_off**2 / ch.a, rel=1e-9)
+        dv_e = apply("energy", ch, x, solve_for="vy").after[4] - x[4]
+        assert dv_e == pytest.approx(dv_v, rel=3 * y_off / ch.a)
+        che = chief(1e-7, 0.0)
+        dv_s = apply("sengupta", che, x).after[4] - apply("th", che, x).after[4]
+        assert dv_s == pytest.approx(dv_v, rel=3 * y_off / ch.a)
+
+
+# Sengupta in th2. TH-periodic starting states (th_periodic_state of Eq. 21, params rho1, rho2, rho3,
+# alpha, beta), scaled to a maximum |rho| of `size` km over the linear TH orbit.
+SG_PARAMS = {"ellipse": (1.0, 0.0, 1.0, 0.4, -0.9), "offset": (0.3, 1.0, 0.2, 1.2, 0.3),
+             "leader-follower": (0.0, 1.0, 0.0, 0.0, 0.0), "out-of-plane": (0.5, 0.0, 1.0, 2.6, 1.2)}
+
+
+def th_state(ch, params, size):
+    from formopt.corrections.th import th_periodic_state
+    from formopt.frames import th_to_lvlh
+    el = ch.elements
+    x = th_to_lvlh(th_periodic_state(params, el.f, el.e), el.f, el.e, ch.n, 1.0)
+    tr = propagate(get_model("th"), ch, x, 1, SAMPLES)
+    return x * size / np.linalg.norm(tr.lvlh[:, :3], axis=1).max()
+
+
+@pytest.mark.parametrize("e,f", [pytest.param(0.05, 60.0, marks=pytest.mark.slow), (0.3, 0.0),
+                                 pytest.param(0.5, 240.0, marks=pytest.mark.slow), (0.7, 180.0)])
+def test_sengupta_in_th2_small_formations(e, f):
+    """|rho| <= 1 km: the criterion holds in th2 for every geometry, e up to 0.7, any epoch (sweep of
+    e x f_i x geometry in notes/corrections_consistency.md; worst 0.0063 m/orbit left at 1 km)."""
+    ch = chief(e, f)
+    for params in SG_PARAMS.values():
+        for size in (0.1, 1.0):
+            x = th_state(ch, params, size)
+            c = apply("sengupta", ch, x)
+            d0, d1 = drift_m("th2", ch, x), drift_m("th2", ch, c.after)
+            assert criterion(d0, d1), (params, size, d0, d1)
+            assert not [k for k in c.predicted if "drift" in k]
+
+
+def test_sengupta_first_order_exact_at_any_epoch():
+    """Delta (Eq. 34, corrected b3 term) is the exact O(eps) drift-free y' even at f_i = 200 deg,
+    e = 0.7, where the th2 residual is largest relative to the O(eps) drift (the TH-corrected state
+    of a HCW projected-circular start, 2 km and 0.2 km): the optimal fraction k of the Sengupta
+    impulse (drift is linear in it) is 0.45 at 2 km, 0.945 at 0.2 km: 1 - k shrinks like the size."""
+    ch = chief(0.7, 200.0)
+    ks = []
+    for scale in (0.1, 0.01):
+        x = state(ch, 5.0 * scale, 0.0, 10.0 * scale, 0.0)
+        s_th, s_sg = apply("th", ch, x).after, apply("sengupta", ch, x).after
+        d_th, d_sg = drift_m("th2", ch, s_th), drift_m("th2", ch, s_sg)
+        ks.append(d_th / (d_th - d_sg))
+    assert 0.3 < ks[0] < 0.6
+    assert abs(1 - ks[1]) < 0.15 * abs(1 - ks[0])
+
+
+@pytest.mark.parametrize("e,f,name", [(0.05, 0.0, "leader-follower"), (0.7, 180.0, "offset"), (0.5, 300.0, "out-of-plane")])
+def test_sengupta_10km_th2_acceleration_but_nonlinear_ok(e, f, name):
+    """10 km: th2 (Eq. 12 truncated after O(eps)) leaves an O(eps^2) along-track *acceleration* (the
+    residual drift grows with the horizon, as hcw2's for leader-follower states), up to ~30 % of the
+    O(eps) drift at 5 orbits; in the full two-body model ("nonlinear") the same corrected state meets
+    the criterion. So the residual is the truncated model's, not the correction's."""
+    ch = chief(e, f)
+    x = th_state(ch, SG_PARAMS[name], 10.0)
+    c = apply("sengupta", ch, x)
+    r2, r5 = drift_m("th2", ch, c.after, 2), drift_m("th2", ch, c.after, 5)
+    assert abs(r5) > 1.5 * abs(r2) > 0.2  # grows with the horizon: acceleration, m/orbit
+    n0, n1 = drift_m("nonlinear", ch, x), drift_m("nonlinear", ch, c.after)
+    assert criterion(n0, n1), (n0, n1)
+
+
+def test_th2_blows_up_for_unbounded_states_physically():
+    """Reviewer's crash (sengupta --verify-orbits 10, e = 0.45, f = 200 deg): it is the *uncorrected*
+    state in th2. Its HCW start drifts hundreds of km per orbit; once |rho| reaches the chief's p the
+    quadratic truncation (x'' ~ -3 eps x^2 / (1 + e cos f)) escapes to infinity in finite time
+    (|rho| 3.9e3 km at 5 orbits, 5.9e4 km at 5.25, integrator fails before 5.5), while the two-body
+    ("nonlinear") motion of the same state stays below 700 km for 10 orbits and the corrected state is
+    bounded in th2. A property of the model, not an integration bug."""
+    ch = chief(0.45, 200.0)
+    x = state(ch, 5.0, 0.0, 10.0, 0.0)
+    c = apply("sengupta", ch, x)
+    tr = propagate(get_model("th2"), ch, x, 5.0, SAMPLES)
+    assert np.linalg.norm(tr.lvlh[-1, :3]) > 0.5 * ch.a * (1 - ch.e**2)
+    with pytest.raises(Exception):
+        propagate(get_model("th2"), ch, x, 10.0, SAMPLES)
+    nl = propagate(get_model("nonlinear"), ch, x, 10.0, SAMPLES)
+    assert np.linalg.norm(nl.lvlh[:, :3], axis=1).max() < 1000.0
+    ok = propagate(get_model("th2"), ch, c.after, 10.0, SAMPLES)
+    assert np.linalg.norm(ok.lvlh[:, :3], axis=1).max() < 20.0
