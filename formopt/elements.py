@@ -217,7 +217,9 @@ class Chief:
 
     @property
     def period(self) -> float:
-        """Osculating Keplerian period at epoch (s): one 'orbit' in every span and metric."""
+        """Osculating Keplerian period at epoch (s). One 'orbit' of spans and per-orbit metrics is
+        :func:`formopt.periods.orbit_period`: this period, except for a chief with e >= 0.01 in a
+        J2 model, whose orbit is its anomalistic period (perigee to perigee in truth)."""
         return TWO_PI / self.n
 
     @property

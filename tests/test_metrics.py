@@ -1,4 +1,5 @@
 import numpy as np
+import pytest
 
 from formopt.metrics import along_track_drift, drift_index, periodic_reference, sma_difference
 
@@ -45,3 +46,27 @@ def test_sma_difference_sign():
     Xd = Xc.copy()
     Xd[0, 4] += 1e-3
     assert sma_difference(Xc, Xd, mu)[0] > 0
+
+
+def test_along_track_drift_windows_not_on_the_samples():
+    """An orbit unit the samples do not fall on (formopt.periods: the anomalistic period on an
+    osculating-period grid): windows cut by the cubic Hermite interpolant of (y, vy)."""
+    from formopt.metrics import aligned
+
+    T = 100.0
+    t = np.linspace(0, 10 * 101.3, 10 * 64 + 1)   # samples of another period, 1.3 % longer
+    k = t / T
+    w = 2 * np.pi / T
+    y = 3.0 + 0.25 * k + 2.0 * np.sin(w * t + 0.4)
+    vy = 0.25 / T + 2.0 * w * np.cos(w * t + 0.4)
+    assert not aligned(t, T)
+    d = along_track_drift(t, y, T, vy)
+    assert d["orbits"] == 10
+    assert abs(d["mean_y"] - 0.25) < 1e-6 and abs(d["y_at_periods"] - 0.25) < 1e-6
+    # without vy: a cubic spline of y alone
+    d2 = along_track_drift(t, y, T)
+    assert abs(d2["mean_y"] - 0.25) < 1e-4 and abs(d2["y_at_periods"] - 0.25) < 1e-4
+    # windows 1.3 % longer than the motion's period: the oscillation slides through them and
+    # the slope is off by 1.42e-3 (0.57 % of the drift), a pseudo-drift
+    d3 = along_track_drift(t, y, 101.3, vy)
+    assert d3["mean_y"] - 0.25 * 1.013 == pytest.approx(1.4229e-3, abs=1e-6)

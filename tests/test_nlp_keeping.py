@@ -235,3 +235,52 @@ def test_multiple_shooting_and_th_model_agree_with_hcw_closed_form():
         assert res.success, (model, tr)
         assert np.max(np.abs(outs[0].dv_kms - closed)) / np.max(np.abs(closed)) < 1e-9, (model, tr)
         assert outs[0].times_s == pytest.approx([0.1 * T, 0.7 * T], rel=1e-12)
+
+
+# --------------------------------------------------------------------------- orbit unit (formopt.periods)
+def _eccentric_j2_chief():
+    """e = 0.2, a = 8875 km, i = 45 deg, perigee epoch, J2 Earth (anomalistic 8307.17 s in truth,
+    osculating 8320.77 s)."""
+    return Chief.from_elements(load_body("earth_jgm2"), Elements(8875.0, 0.2, np.radians(45.0), 0.0, 0.0, 0.0))
+
+
+def test_no_drift_window_and_truth_tail_use_the_anomalistic_period():
+    from formopt.periods import anomalistic_period
+
+    chief = _eccentric_j2_chief()
+    Ta = anomalistic_period(chief)
+    maps = ModelMaps(get_model("truth"), chief)
+    nlp = ImpulsiveNLP(maps, "keeping", 1.0, ImpulsePlan(count=1, times_orbits=[0.5]),
+                       Requirement(type="no_drift", drift_orbits=2), steps_per_orbit=20)
+    part = nlp.parts[0]
+    assert part.Td == Ta and part.Ts == chief.period            # drift windows vs impulse times / horizon
+    assert nlp._p_chief[maps.ncp + 1] == Ta and nlp._p_chief[maps.ncp] == part.L
+    assert nlp._p_chief[maps.cp_names.index("period")] == chief.period
+    xg = np.array([0.2, 1.0, 0.1, 0.0, -2 * chief.n * 0.2, 0.0])
+    fl = fly("truth", chief, xg, [(0.5 * chief.period, np.zeros(3))], chief.period, tail_orbits=2, samples_per_orbit=50)
+    assert fl.tail_period == Ta and fl.tail_t[-1] - fl.tail_t[0] == pytest.approx(2 * Ta, rel=1e-14)
+    circ = Chief.from_elements(load_body("earth_jgm2"), Elements(7000.0, 0.0, np.radians(45.0), 0.0, 0.0, 0.0))
+    fc = fly("truth", circ, xg, [], circ.period, tail_orbits=2, samples_per_orbit=50)
+    assert fc.tail_period == circ.period
+
+
+@pytest.mark.slow
+def test_truth_no_drift_keeping_eccentric_j2_chief():
+    """One impulse at half an orbit, zero slope of the per-orbit mean of y over the 2 anomalistic
+    orbits that follow (200 RK4 steps): in truth, perigee to perigee, the tail drifts 1.4 mm/orbit
+    over 10 orbits (16 mm/orbit in windows of the osculating period)."""
+    from formopt.metrics import along_track_drift
+
+    chief = _eccentric_j2_chief()
+    maps = ModelMaps(get_model("truth"), chief)
+    nlp = ImpulsiveNLP(maps, "keeping", 1.0, ImpulsePlan(count=1, times_orbits=[0.5]),
+                       Requirement(type="no_drift", drift_orbits=2), steps_per_orbit=200)
+    xg = np.array([0.2, 1.0, 0.1, 0.0, -2 * chief.n * 0.2, 0.0])
+    (out,), res, _ = nlp.solve([xg], [np.zeros((1, 3))])
+    assert res.success
+    fl = fly("truth", chief, xg, [(out.times_s[0], out.dv_kms[0])], chief.period, tail_orbits=10, samples_per_orbit=200)
+    d = along_track_drift(fl.tail_t - fl.tail_t[0], fl.tail_lvlh[:, 1], fl.tail_period, fl.tail_lvlh[:, 4])
+    assert d["orbits"] == 10 and abs(d["mean_y"] * 1e3) < 0.002                  # measured -0.0014 m/orbit
+    # windows of the osculating period slide against the perigee passages: a pseudo-drift
+    do = along_track_drift(fl.tail_t - fl.tail_t[0], fl.tail_lvlh[:, 1], chief.period, fl.tail_lvlh[:, 4])
+    assert do["orbits"] == 9 and do["mean_y"] * 1e3 == pytest.approx(-0.0162, abs=0.001)

@@ -214,3 +214,58 @@ def test_joint_shooting_with_separation(ginn):
     assert res.success and sep > 1.0
     for o, x in zip(outs, ind):
         assert np.max(np.abs(o.x0_lvlh - x)) < 1e-10
+
+
+# --------------------------------------------------------------------------- orbit unit (formopt.periods)
+def _eccentric_j2_chief():
+    """e = 0.2, a = 8875 km, i = 45 deg, perigee epoch, J2 Earth: anomalistic period in truth
+    8307.17 s, 13.6 s shorter than the osculating 8320.77 s."""
+    return Chief.from_elements(load_body("earth_jgm2"), Elements(8875.0, 0.2, np.radians(45.0), 0.0, 0.0, 0.0))
+
+
+def test_shooting_orbit_unit_is_anomalistic_for_an_eccentric_j2_chief(ginn):
+    from formopt.nlp.shooting import nlp_cp_values, orbit_s
+    from formopt.periods import anomalistic_period
+
+    chief = _eccentric_j2_chief()
+    maps = ModelMaps(get_model("truth"), chief)
+    Ta = anomalistic_period(chief)
+    assert chief.period - Ta == pytest.approx(13.604, abs=1e-3)
+    assert orbit_s(maps) == Ta
+    k = maps.cp_names.index("period")
+    assert nlp_cp_values(maps)[k] == Ta and maps.cp_values()[k] == chief.period
+    nlp = ShootingNLP(maps, horizon_orbits=2, free=("vy",), steps_per_orbit=20, transcription="multiple", nodes_per_orbit=2)
+    assert nlp.parameters([np.zeros(6)])[6 + k] == Ta
+    assert nlp.s_nodes[-1] == pytest.approx(2 * Ta, rel=1e-15)
+    # the chief part at the multiple-shooting node is the RK4 chief after half an anomalistic period
+    from formopt.nlp.shooting import chief_rk4_nodes
+
+    (at_Ta,), (at_T,) = (chief_rk4_nodes(maps, [0.0], [S], [10]) for S in (Ta / 2, chief.period / 2))
+    assert np.max(np.abs(nlp._cnodes[1] - at_Ta)) == 0.0 and np.max(np.abs(at_T[:3] - at_Ta[:3])) > 10.0
+    # circular / two-body chiefs keep the osculating period
+    gm = ModelMaps(get_model("truth"), ginn.chief)
+    assert orbit_s(gm) == ginn.chief.period and nlp_cp_values(gm)[k] == ginn.chief.period
+    th = ModelMaps(get_model("th", rho0=1.0), chief)
+    assert orbit_s(th) == 2 * np.pi
+
+
+@pytest.mark.slow
+def test_truth_shooting_eccentric_j2_chief_drift_free_perigee_to_perigee():
+    """The zero-slope design over 2 anomalistic orbits (200 RK4 steps) drifts 1.1 mm/orbit in
+    truth between perigee passages over 10 orbits; the osculating windows show -7.6 mm/orbit."""
+    from formopt.periods import anomalistic_period
+    from formopt.propagate import propagate
+    from formopt.verify import trajectory_metrics
+
+    chief = _eccentric_j2_chief()
+    truth = get_model("truth")
+    nlp = ShootingNLP(ModelMaps(truth, chief), horizon_orbits=2, free=("vy",), objective="insertion_dv", steps_per_orbit=200)
+    xg = np.array([0.2, 1.0, 0.1, 0.0, -2 * chief.n * 0.2, 0.0])
+    out = nlp.solve(xg)
+    assert out.solve.success and abs(out.model_residual["along_track_drift_m_per_orbit"]) < 1e-6
+    tr = propagate(truth, chief, out.x0_lvlh, 10, 200)
+    m = trajectory_metrics(tr, chief)
+    assert m["orbit_period_s"] == anomalistic_period(chief)
+    assert abs(m["along_track_drift_m_per_orbit"]) < 0.002                       # measured 0.0011
+    mo = trajectory_metrics(tr, chief, period=chief.period)
+    assert mo["along_track_drift_m_per_orbit"] == pytest.approx(-0.0076, abs=0.0005)  # the pseudo-drift
