@@ -576,7 +576,43 @@ def _lower_bound(kind: str, problem: Problem, spec: DesignSpec, x_from, x_to, dv
 
 
 # =========================================================================== truth checks
+def _truth_failed(spec: DesignSpec, L: float, what: str, exc: BaseException) -> dict:
+    """The truth check of a design whose flight in truth failed (integrator error, divergence):
+    the numbers null, ``passed`` false, and the one-line reason."""
+    from .tasks import failure_reason
+
+    drift_tol, pos_tol = _tolerances(spec, L)
+    t = getattr(exc, "t_s", None)
+    msg = f"truth check ({what}): integration failed" + (f" at t = {t:.0f} s" if t is not None else "") + f": {failure_reason(exc)}"
+    return {"along_track_drift_m_per_orbit": None, "requirement_residual": None, "passed": False, "failed": True,
+            "error": msg, "tolerances": {"drift_m_per_orbit": drift_tol, "position_km": pos_tol}, "final_lvlh": None}
+
+
+def _guarded_truth(check, spec: DesignSpec, L: float, what: str, *args, **kw) -> dict:
+    """Run a truth check with cvodes' console output kept off the terminal; a failure becomes a
+    failed check (reported, never raised)."""
+    from .tasks import native_stderr
+
+    try:
+        with native_stderr([]):
+            out = check(*args, **kw)
+    except (RuntimeError, ArithmeticError, ValueError) as exc:
+        return _truth_failed(spec, L, what, exc)
+    fin = out.get("final_lvlh")
+    if fin is not None and not np.all(np.isfinite(fin)):
+        out = _truth_failed(spec, L, what, RuntimeError("the state became non-finite (diverged)"))
+    return out
+
+
 def _truth_shooting(problem: Problem, spec: DesignSpec, x0, keplerian: bool, L: float) -> dict:
+    return _guarded_truth(_truth_shooting_run, spec, L, "shooting", problem, spec, x0, keplerian, L)
+
+
+def _truth_impulsive(problem: Problem, spec: DesignSpec, xg, impulses, L: float, reference=None, target=None) -> dict:
+    return _guarded_truth(_truth_impulsive_run, spec, L, spec.type, problem, spec, xg, impulses, L, reference, target)
+
+
+def _truth_shooting_run(problem: Problem, spec: DesignSpec, x0, keplerian: bool, L: float) -> dict:
     drift_tol, pos_tol = _tolerances(spec, L)
     orbits = spec.verify_orbits or max(10.0, spec.horizon_orbits)
     traj, m = verify_in_truth(problem.chief, x0, orbits, samples_per_orbit=100, rate=problem.frame_rate)
@@ -596,7 +632,7 @@ def _truth_shooting(problem: Problem, spec: DesignSpec, x0, keplerian: bool, L: 
     return out
 
 
-def _truth_impulsive(problem: Problem, spec: DesignSpec, xg, impulses, L: float, reference=None, target=None) -> dict:
+def _truth_impulsive_run(problem: Problem, spec: DesignSpec, xg, impulses, L: float, reference=None, target=None) -> dict:
     """Fly impulses [(t_s, dv_kms)] in truth and evaluate the requirement there."""
     chief = problem.chief
     T = chief.period
@@ -724,7 +760,8 @@ def _solve_shooting(problem: Problem, spec: DesignSpec, progress) -> dict:
         if not res.success:
             doc["failures"].append(f"{d.name}: Ipopt {res.status}")
         if not entry["truth"]["passed"]:
-            doc["failures"].append(f"{d.name}: truth check failed ({entry['truth']['requirement_residual']})")
+            doc["failures"].append(f"{d.name}: " + (entry["truth"]["error"] if entry["truth"].get("failed") else
+                                                    f"truth check failed ({entry['truth']['requirement_residual']})"))
         # analytical design beside it
         xa, dva, used = w
         entry["analytical"] = {"method": used, "designed_lvlh": xa.tolist(),
@@ -816,7 +853,8 @@ def _solve_impulsive(problem: Problem, spec: DesignSpec, progress) -> dict:
         if not res.success:
             doc["failures"].append(f"{d.name}: Ipopt {res.status}")
         if not tr["passed"]:
-            doc["failures"].append(f"{d.name}: truth check failed ({ {k: v for k, v in tr['requirement_residual'].items()} })")
+            doc["failures"].append(f"{d.name}: " + (tr["error"] if tr.get("failed") else
+                                                    f"truth check failed ({ {k: v for k, v in tr['requirement_residual'].items()} })"))
         a = analyticals[i]
         if a["impulses"]:
             a["truth"] = _truth_impulsive(problem, spec, d.lvlh, a["impulses"], L, reference=refs[i], target=tgts[i])
@@ -1077,10 +1115,20 @@ def analytical_methods(problem: Problem, spec: DesignSpec, progress=None) -> dic
             _say(progress, f"analytical {m} for {d.name} in truth over {orbits:g} orbits")
             try:
                 c = apply(m, problem.chief, d.lvlh)
-            except (CorrectionError, ValueError) as exc:
+            except (CorrectionError, ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
                 rows.append({"method": m, "total_dv_mps": None, "truth_drift_m_per_orbit": None, "note": f"n/a: {exc}"[:60]})
                 continue
-            _, met = verify_in_truth(problem.chief, c.after, orbits, 60, rate=problem.frame_rate)
+            try:
+                from .tasks import native_stderr
+
+                with native_stderr([]):
+                    _, met = verify_in_truth(problem.chief, c.after, orbits, 60, rate=problem.frame_rate)
+            except (RuntimeError, ArithmeticError) as exc:  # reported in the row, never raised
+                from .tasks import failure_reason
+
+                rows.append({"method": m, "total_dv_mps": c.dv_norm_kms * 1e3, "truth_drift_m_per_orbit": None,
+                             "note": f"truth integration failed: {failure_reason(exc)}"[:60]})
+                continue
             rows.append({"method": m, "total_dv_mps": c.dv_norm_kms * 1e3,
                          "truth_drift_m_per_orbit": met["along_track_drift_m_per_orbit"], "note": f"1 impulse at t=0, {orbits:g} orbits"})
         out[d.name] = rows

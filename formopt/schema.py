@@ -10,6 +10,19 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from .constants import LIMITS, MAX_HORIZON_ORBITS, MAX_IMPULSES, MAX_ORBITS, MAX_SAMPLES_PER_ORBIT, MAX_STEPS_PER_ORBIT
+
+
+def _names(kind: str) -> str:
+    """The enum of a field, from the one list the code uses (models, corrections)."""
+    if kind == "models":
+        from .models import MODEL_NAMES
+
+        return " | ".join(MODEL_NAMES)
+    from .corrections import METHODS
+
+    return " | ".join(METHODS)
+
 
 @dataclass(frozen=True)
 class Field:
@@ -77,18 +90,19 @@ FIELDS: tuple[Field, ...] = (
     F("deputies[].th_state.state", "rho0, rho0/rad", "(required)", "[6] numbers", "[x, y, z, x', y', z'], ' = d/df"),
     F("frame_rate", "-", "exact", "exact | ginn", "LVLH frame rate of every ECI <-> LVLH map (README, Conventions)"),
     F("propagate", "-", "{model: truth, orbits: 5, samples: 200}", "mapping", "what `formopt propagate` does"),
-    F("propagate.model", "-", "truth", "truth | nonlinear | hcw | hcw2 | th | th2 | ss | ss2", "model"),
-    F("propagate.orbits", "chief orbits", "5", "> 0", "span"),
-    F("propagate.samples", "per orbit", "200", "integer >= 4", "output samples per chief orbit"),
+    F("propagate.model", "-", "truth", _names("models"), "model"),
+    F("propagate.orbits", "chief orbits", "5", f"> 0, <= {MAX_ORBITS:g}; orbits x samples <= MAX_SAMPLES_TOTAL", "span"),
+    F("propagate.samples", "per orbit", "200", f"integer in [4, {MAX_SAMPLES_PER_ORBIT}]", "output samples per chief orbit"),
     F("correct", "-", "-", "mapping", "reserved for per-problem correction settings (kept as given)"),
     F("report", "-", "-", "mapping", "reserved for report settings (kept as given)"),
     F("design", "-", "-", "mapping", "what `formopt solve` / `compare` do (formopt/design.py)"),
     F("design.type", "-", "(required)", "shooting | keeping | reconfiguration", "problem type"),
     F("design.description", "-", "''", "string", "free text"),
-    F("design.model", "-", "truth", "any model name", "model of the NLP"),
+    F("design.model", "-", "truth", _names("models"), "model of the NLP"),
     F("design.warm_start", "-", "per model (hcw: hcw, hcw2: vaddi, nonlinear: energy, th: th, th2: sengupta, ss/ss2/truth: ss)",
-      "analytical method name | none", "initial guess of the NLP"),
-    F("design.horizon_orbits", "chief orbits", "shooting: 1 (Keplerian) / 2 (J2); else required", "> 0 (whole for shooting)", "horizon"),
+      _names("methods") + " | none", "initial guess of the NLP"),
+    F("design.horizon_orbits", "chief orbits", "shooting: 1 (Keplerian) / 2 (J2); else required",
+      f"> 0, <= {MAX_HORIZON_ORBITS:g} (whole for shooting); x steps_per_orbit <= MAX_NLP_STEPS", "horizon"),
     F("design.solver", "-", "solver_ipopt", "configs/solver_*.yaml name", "Ipopt settings"),
     F("design.free", "-", "[vx, vy, vz]", "list from x, y, z, vx, vy, vz", "shooting: components of the initial state to change"),
     F("design.objective", "-", "geometry", "geometry | insertion_dv", "shooting objective"),
@@ -98,9 +112,9 @@ FIELDS: tuple[Field, ...] = (
     F("design.transcription", "-", "single", "single | multiple", "shooting transcription"),
     F("design.integrator", "-", "rk4", "rk4 | cvodes", "single-shooting integrator"),
     F("design.nodes_per_orbit", "-", "1", "integer dividing steps_per_orbit", "multiple shooting nodes"),
-    F("design.steps_per_orbit", "-", "per model", "integer >= 8", "RK4 steps per orbit inside the NLP"),
+    F("design.steps_per_orbit", "-", "per model", f"integer in [8, {MAX_STEPS_PER_ORBIT}]", "RK4 steps per orbit inside the NLP"),
     F("design.impulses", "-", "(required for keeping / reconfiguration)", "mapping", "impulse plan"),
-    F("design.impulses.count", "-", "(required)", "integer >= 1", "number of impulses"),
+    F("design.impulses.count", "-", "(required)", f"integer in [1, {MAX_IMPULSES}]", "number of impulses"),
     F("design.impulses.times_orbits", "chief orbits", "-", "[count] non-decreasing numbers in [0, horizon]", "fixed times"),
     F("design.impulses.free_times", "-", "false", "bool", "times are decision variables"),
     F("design.impulses.window_orbits", "chief orbits", "[0, horizon]", "[t_min, t_max]", "free-time window"),
@@ -125,7 +139,7 @@ FIELDS: tuple[Field, ...] = (
     F("design.min_separation_km", "km", "none", ">= 0", "joint: minimum distance between every pair at sampled times"),
     F("design.separation_samples_per_orbit", "per orbit", "20", "integer >= 1", "separation sampling"),
     F("design.length_km", "km", "formation size", "> 0", "scale of the NLP variables and tolerances"),
-    F("design.verify_orbits", "chief orbits", "max(10, horizon)", ">= 2", "shooting: truth re-propagation span"),
+    F("design.verify_orbits", "chief orbits", "max(10, horizon)", f">= 2, <= {MAX_ORBITS:g}", "shooting: truth re-propagation span"),
     F("design.truth_check", "-", "-", "mapping", "pass criteria of the truth verification"),
     F("design.truth_check.drift_m_per_orbit", "m/orbit", "0.1 x L[km]", "> 0", "allowed secular drift"),
     F("design.truth_check.position_km", "km", "1e-3 x L", "> 0", "allowed closure / target position error"),
@@ -185,6 +199,19 @@ def markdown() -> str:
               "Paths are this page's field names with `[k]` list indices (e.g. `deputies[0].th_geometry.rho0_km`); "
               "quote them inside a YAML flow mapping. Examples: `problems/sweeps/`.", ""]
     lines += _table(SWEEP_FIELDS)
+    lines += ["", "## What every command refuses (exit code 2, one line naming the field)", "",
+              "Problem, sweep and config files are read by one loader (`formopt.io.load_yaml`) and every value is "
+              "checked before any work, by `formopt validate` and by every command and flag: NaN and inf in any number; "
+              "unknown names in enum-like fields (models, methods, warm starts, solvers, bodies, frame rates); wrong types; "
+              "duplicate mapping keys (naming the key and its path); recursive YAML aliases; files that are missing, "
+              "unreadable, binary or not UTF-8; physically impossible states (e >= 1, perigee at or below the surface, "
+              "r = 0, mu <= 0); an `--out` that is an existing file, lies below a file or cannot be written; and "
+              "sizes past the limits below (`formopt/constants.py`). Messages are one line, values cut.", "",
+              "| limit | value | what |", "|---|---|---|"]
+    lines += [f"| `{k}` | {v if isinstance(v, int) else format(v, 'g')} | {what} |" for k, (v, what) in LIMITS.items()]
+    lines += ["", "A model that diverges or an integrator that fails during a run is reported, not raised: one line "
+              "(`model ss2, deputy d1: integration failed at t = 1234 s (orbit 0.23): CV_TOO_MUCH_WORK`), the affected "
+              "metrics null with `failed`, `error`, `reason`, `failed_at_t_s` in result.json, exit code 1."]
     return "\n".join(lines) + "\n"
 
 

@@ -7,43 +7,59 @@ import json
 
 NUM = {"type": ["number", "null"]}
 VEC = lambda n: {"type": "array", "items": {"type": "number"}, "minItems": n, "maxItems": n}  # noqa: E731
+NULLABLE = lambda schema: {"anyOf": [schema, {"type": "null"}]}  # noqa: E731
+# a failed propagation (integrator error, diverging model): every number null, with the reason
+FAILURE = {"failed": {"const": True}, "error": {"type": "string"}, "reason": {"type": "string"},
+           "failed_at_t_s": NUM, "failed_at_orbit": NUM}
+STATUS = {"status": {"enum": ["ok", "failed"]}, "failures": {"type": "array", "items": {"type": "string"}}}
+
+
+def _methods() -> list:
+    from ..corrections import METHODS
+
+    return list(METHODS)
+
+
 METRICS = {
     "type": "object",
     "required": ["along_track_drift_m_per_orbit", "along_track_drift_m_per_orbit_at_periods", "final_lvlh", "lvlh_frame_rate"],
     "properties": {
         "along_track_drift_m_per_orbit": NUM, "along_track_drift_m_per_orbit_at_periods": NUM,
         "drift_index_km": NUM, "drift_index_pct": NUM, "sma_difference_m": NUM, "energy_mismatch_km2_s2": NUM,
-        "final_lvlh": VEC(6), "lvlh_frame_rate": {"type": "string"},
+        "final_lvlh": NULLABLE(VEC(6)), "lvlh_frame_rate": {"type": ["string", "null"]}, **FAILURE,
     },
 }
 PROPAGATE = {
     "$schema": "https://json-schema.org/draft/2020-12/schema", "title": "formopt propagate result.json",
     "type": "object", "required": ["problem", "model", "t_s", "deputies", "lvlh_frame_rate"],
     "properties": {
-        "problem": {"type": "string"}, "model": {"type": "string"}, "lvlh_frame_rate": {"enum": ["exact", "ginn", "model"]},
-        "t_s": {"type": "array", "items": {"type": "number"}, "minItems": 2},
+        "problem": {"type": "string"}, "model": {"type": "string"},
+        "lvlh_frame_rate": {"enum": ["exact", "ginn", "model", None]},  # null: every deputy failed
+        "t_s": NULLABLE({"type": "array", "items": {"type": "number"}, "minItems": 2}), **STATUS,
         "deputies": {"type": "array", "minItems": 1, "items": {
             "type": "object", "required": ["name", "lvlh", "metrics"],
-            "properties": {"name": {"type": "string"}, "lvlh": {"type": "array", "items": VEC(6)}, "metrics": METRICS}}},
+            "properties": {"name": {"type": "string"}, "lvlh": NULLABLE({"type": "array", "items": VEC(6)}), "metrics": METRICS}}},
     },
 }
 VERIFY_ENTRY = {"type": "object", "required": ["along_track_drift_m_per_orbit", "drift_index_pct", "before"],
-                "properties": {"along_track_drift_m_per_orbit": NUM, "drift_index_pct": NUM, "before": {"type": "object"}}}
+                "properties": {"along_track_drift_m_per_orbit": NUM, "drift_index_pct": NUM, **FAILURE,
+                               "before": {"type": "object", "properties": {"along_track_drift_m_per_orbit": NUM, **FAILURE}}}}
 CORRECT = {
     "$schema": "https://json-schema.org/draft/2020-12/schema", "title": "formopt correct result.json",
     "type": "object", "required": ["method", "deputies"],
     "properties": {
-        "method": {"enum": ["hcw", "vaddi", "ss", "ss2", "th", "sengupta", "energy"]},
+        "method": {"enum": _methods()}, **STATUS,
         "deputies": {"type": "array", "minItems": 1, "items": {
             "type": "object", "required": ["name", "before", "after", "dv_kms", "predicted"],
             "properties": {"name": {"type": "string"}, "before": VEC(6), "after": VEC(6), "dv_kms": VEC(3),
-                           "predicted": {"type": "object"},
+                           "predicted": {"type": "object"}, "failures": {"type": "array", "items": {"type": "string"}},
                            "verify": {"type": "object", "required": ["truth"], "properties": {"truth": VERIFY_ENTRY},
                                       "additionalProperties": VERIFY_ENTRY}}}},
     },
 }
 TRUTH = {"type": "object", "required": ["along_track_drift_m_per_orbit", "requirement_residual"],
-         "properties": {"along_track_drift_m_per_orbit": NUM, "requirement_residual": {"type": ["object", "null"]}}}
+         "properties": {"along_track_drift_m_per_orbit": NUM, "requirement_residual": {"type": ["object", "null"]},
+                        "passed": {"type": "boolean"}, "failed": {"const": True}, "error": {"type": "string"}}}
 SOLVE = {
     "$schema": "https://json-schema.org/draft/2020-12/schema", "title": "formopt solve result.json",
     "type": "object", "required": ["type", "model", "status", "deputies", "analytical", "solver"],

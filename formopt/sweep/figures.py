@@ -50,7 +50,7 @@ def plot_one(path: Path, spec: SweepSpec, p: PlotSpec, rows: list[dict]) -> None
         groups: dict = {}
         for r in rows:
             groups.setdefault(r[p.series] if p.series else "", []).append(r)
-        for g in sorted(groups, key=_f):
+        for g in sorted(groups, key=lambda g: (not np.isfinite(_f(g)), _f(g) if np.isfinite(_f(g)) else 0.0, str(g))):
             rr = groups[g]
             x = np.array([_f(r[p.x]) for r in rr])
             y = np.array([_f(r[p.y]) for r in rr])
@@ -82,12 +82,18 @@ def plot_one(path: Path, spec: SweepSpec, p: PlotSpec, rows: list[dict]) -> None
 
 def sweep_figures(spec: SweepSpec, rows: list[dict], out: Path) -> list[Path]:
     ok = [r for r in rows if r["status"] == "ok"]
-    written = []
+    written: list[Path] = []
+    skipped: list[str] = []
     for p in spec.plots:
         if not ok:
             break
         target = out / file_name(p)
-        write_file_atomic(target, lambda path, p=p: plot_one(path, spec, p, ok))
+        try:
+            write_file_atomic(target, lambda path, p=p: plot_one(path, spec, p, ok))
+        except (ValueError, TypeError, OverflowError, KeyError) as exc:  # values a figure cannot show: no figure
+            plt.close("all")
+            skipped.append(f"{file_name(p)}: {' '.join(str(exc).split())[:120]}")
+            continue
         written.append(target)
     return written
 

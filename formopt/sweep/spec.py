@@ -36,21 +36,23 @@ import copy
 import hashlib
 import itertools
 import json
+import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Optional
 
 import numpy as np
-import yaml
 
-from ..constants import ConfigError
-from ..problem import ProblemError, problem_from_mapping
+from ..constants import MAX_SWEEP_CASES, ConfigError
+from ..io import load_yaml, one_line, short
+from ..problem import ProblemError, finite_float, problem_from_mapping
 from ..tasks import TASKS
 
 SWEEP_KEYS = {"name", "description", "base", "problem", "set", "grid", "monte_carlo", "task", "options", "metrics", "plots"}
 MC_KEYS = {"n", "seed", "perturb"}
-MAX_CASES = 1_000_000
+MAX_CASES = MAX_SWEEP_CASES  # formopt.constants (documented in docs/schema.md)
+_NAME = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_.+-]{0,99}$")
 PLOT_KEYS = {"x", "y", "series", "logx", "logy", "title", "hline"}
 _SEG = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)$")
 
@@ -173,7 +175,7 @@ class SweepSpec:
 
     @property
     def n_cases(self) -> int:
-        n = int(np.prod([len(v) for _, v in self.grid])) if self.grid else 1
+        n = math.prod(len(v) for _, v in self.grid)  # Python ints: no overflow for many axes
         return n * (self.monte_carlo.n if self.monte_carlo else 1)
 
     def cases(self) -> list[Case]:
@@ -210,31 +212,55 @@ def case_key(raw: dict, task: str, options: dict) -> str:
 def _values(v, where: str) -> list:
     if not isinstance(v, list) or not v:
         raise SweepError(f"{where}: expected a non-empty list of values")
+    if len(v) > MAX_CASES:
+        raise SweepError(f"{where}: {len(v)} values; at most {MAX_CASES} cases per sweep (MAX_SWEEP_CASES)")
+    for k, x in enumerate(v):
+        _finite_values(x, f"{where}[{k}]")
     return v
+
+
+def _finite_values(v, where: str) -> None:
+    """SweepError if a number anywhere in ``v`` (a value, list or mapping) is NaN or infinite."""
+    if isinstance(v, float) and not math.isfinite(v):
+        raise SweepError(f"{where}: expected a finite number, got {v!r}")
+    if isinstance(v, int) and not isinstance(v, bool) and finite_float(v) is None:
+        raise SweepError(f"{where}: number out of range")
+    if isinstance(v, list):
+        for k, x in enumerate(v):
+            _finite_values(x, f"{where}[{k}]")
+    elif isinstance(v, dict):
+        for k, x in v.items():
+            _finite_values(x, f"{where}.{k}")
 
 
 def sweep_from_mapping(raw: Any, source: Optional[Path] = None) -> SweepSpec:
     """Validate a sweep mapping; SweepError naming the field on the first problem found."""
     if not isinstance(raw, dict):
         raise SweepError("sweep file: expected a mapping of sweep fields")
-    unknown = sorted(set(raw) - SWEEP_KEYS)
+    unknown = sorted(str(k) for k in raw if k not in SWEEP_KEYS)
     if unknown:
-        raise SweepError(f"{unknown[0]}: unknown sweep field (allowed: {', '.join(sorted(SWEEP_KEYS))})")
+        raise SweepError(f"{short(unknown[0], 40)}: unknown sweep field (allowed: {', '.join(sorted(SWEEP_KEYS))})")
     name = raw.get("name")
     if not isinstance(name, str) or not name:
         raise SweepError("name: missing or not a string")
+    if not _NAME.match(name):
+        raise SweepError(f"name: expected letters, digits and _ . + - (it names the output folder), got {short(name)}")
+    if "description" in raw and not isinstance(raw["description"], str):
+        raise SweepError("description: expected a string")
     here = source.parent if source else Path.cwd()
     if ("base" in raw) == ("problem" in raw):
         raise SweepError("base: give exactly one of base (a problem file) or problem (an inline problem mapping)")
     base_source = None
     if "base" in raw:
-        base_source = (here / str(raw["base"])).resolve()
+        if not isinstance(raw["base"], str) or not raw["base"] or "\0" in raw["base"]:
+            raise SweepError(f"base: expected a problem file path, got {short(raw['base'])}")
+        base_source = (here / raw["base"]).resolve()
         if not base_source.is_file():
-            raise SweepError(f"base: no such problem file {raw['base']!r} (relative to the sweep file)")
+            raise SweepError(f"base: no such problem file {short(raw['base'])} (relative to the sweep file)")
         try:
-            base = yaml.safe_load(base_source.read_text())
-        except yaml.YAMLError as exc:
-            raise SweepError(f"base: malformed YAML in {base_source.name}: {exc}") from None
+            base = load_yaml(base_source, "problem file")
+        except ConfigError as exc:
+            raise SweepError(f"base: {exc}") from None
     else:
         base = copy.deepcopy(raw["problem"])
     if not isinstance(base, dict):
@@ -243,10 +269,11 @@ def sweep_from_mapping(raw: Any, source: Optional[Path] = None) -> SweepSpec:
     if not isinstance(sets, dict):
         raise SweepError("set: expected a mapping of path: value")
     for path, value in sets.items():
+        _finite_values(value, f"set.{path}")
         set_path(base, str(path), value)
     task = raw.get("task")
-    if task not in TASKS:
-        raise SweepError(f"task: expected one of {', '.join(TASKS)}, got {task!r}")
+    if not isinstance(task, str) or task not in TASKS:
+        raise SweepError(f"task: expected one of {', '.join(TASKS)}, got {short(task)}")
     options = raw.get("options") or {}
     if not isinstance(options, dict):
         raise SweepError("options: expected a mapping (the command's options, e.g. {method: sengupta})")
@@ -254,14 +281,21 @@ def sweep_from_mapping(raw: Any, source: Optional[Path] = None) -> SweepSpec:
     g = raw.get("grid") or {}
     if not isinstance(g, dict):
         raise SweepError("grid: expected a mapping of path: [values]")
+    n_grid = 1
     for path, values in g.items():
         parse_path(str(path))
         grid.append((str(path), _values(values, f"grid.{path}")))
+        n_grid *= len(values)
+        if n_grid > MAX_CASES:
+            raise SweepError(f"grid: more than {MAX_CASES} cases (MAX_SWEEP_CASES; {len(grid)} axes so far): split the sweep")
     mc = None
     if raw.get("monte_carlo") is not None:
         mc = _parse_mc(raw["monte_carlo"])
     if not grid and mc is None:
         raise SweepError("grid: a sweep needs a grid, a monte_carlo section, or both")
+    if n_grid * (mc.n if mc else 1) > MAX_CASES:
+        raise SweepError(f"grid: {n_grid * (mc.n if mc else 1)} cases; at most {MAX_CASES} per sweep (MAX_SWEEP_CASES): split it")
+    _check_options(task, options)
     metrics = raw.get("metrics")
     if metrics is None:
         metrics = {}
@@ -270,6 +304,8 @@ def sweep_from_mapping(raw: Any, source: Optional[Path] = None) -> SweepSpec:
     if not isinstance(metrics, dict):
         raise SweepError("metrics: expected a mapping of column name: path in the result")
     for col, path in metrics.items():
+        if not isinstance(path, str):
+            raise SweepError(f"metrics.{short(col, 40)}: expected a path in the result (a string), got {short(path)}")
         parse_path(str(path))
     spec = SweepSpec(name=name, description=" ".join(str(raw.get("description", "")).split()), source=source, base=base,
                      base_source=base_source, task=task, options=dict(options), grid=grid, monte_carlo=mc,
@@ -278,7 +314,7 @@ def sweep_from_mapping(raw: Any, source: Optional[Path] = None) -> SweepSpec:
     try:
         problem = problem_from_mapping(base, base_source)
     except ProblemError as exc:
-        raise SweepError(f"base problem: {exc}") from None
+        raise SweepError(one_line(f"base problem: {exc}")) from None
     if not spec.metrics:
         spec.metrics = default_metrics(task, options, [d.name for d in problem.deputies])
     spec.plots = _parse_plots(raw.get("plots"), spec)
@@ -311,10 +347,10 @@ def _parse_mc(raw) -> MonteCarlo:
     if unknown:
         raise SweepError(f"monte_carlo.{unknown[0]}: unknown field (allowed: n, seed, perturb)")
     n, seed = raw.get("n"), raw.get("seed", 0)
-    if not isinstance(n, int) or isinstance(n, bool) or n < 1:
-        raise SweepError(f"monte_carlo.n: expected an integer >= 1, got {n!r}")
+    if not isinstance(n, int) or isinstance(n, bool) or not 1 <= n <= MAX_CASES:
+        raise SweepError(f"monte_carlo.n: expected an integer in [1, {MAX_CASES}] (MAX_SWEEP_CASES), got {short(n)}")
     if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
-        raise SweepError(f"monte_carlo.seed: expected an integer >= 0, got {seed!r}")
+        raise SweepError(f"monte_carlo.seed: expected an integer >= 0, got {short(seed)}")
     pert = raw.get("perturb")
     if not isinstance(pert, dict) or not pert:
         raise SweepError("monte_carlo.perturb: expected a mapping path: {normal: sd} or {uniform: [lo, hi]}")
@@ -322,16 +358,16 @@ def _parse_mc(raw) -> MonteCarlo:
     for path, d in pert.items():
         where = f"monte_carlo.perturb.{path}"
         parse_path(str(path))
-        if not isinstance(d, dict) or len(d) != 1 or next(iter(d)) not in ("normal", "uniform"):
+        if not isinstance(d, dict) or len(d) != 1 or next(iter(d)) not in ("normal", "uniform") or not isinstance(next(iter(d)), str):
             raise SweepError(f"{where}: expected {{normal: sd}} or {{uniform: [lo, hi]}}")
         kind, v = next(iter(d.items()))
         if kind == "normal":
-            if not isinstance(v, (int, float)) or isinstance(v, bool) or v < 0:
-                raise SweepError(f"{where}.normal: expected a standard deviation >= 0, got {v!r}")
+            if finite_float(v) is None or v < 0:
+                raise SweepError(f"{where}.normal: expected a finite standard deviation >= 0, got {short(v)}")
             args = (float(v),)
         else:
-            if (not isinstance(v, list) or len(v) != 2 or not all(isinstance(a, (int, float)) for a in v) or v[0] > v[1]):
-                raise SweepError(f"{where}.uniform: expected [lo, hi] with lo <= hi, got {v!r}")
+            if (not isinstance(v, list) or len(v) != 2 or not all(finite_float(a) is not None for a in v) or v[0] > v[1]):
+                raise SweepError(f"{where}.uniform: expected [lo, hi] (finite numbers) with lo <= hi, got {short(v)}")
             args = (float(v[0]), float(v[1]))
         out.append(Perturbation(str(path), kind, args))
     return MonteCarlo(n, seed, out)
@@ -352,17 +388,23 @@ def _parse_plots(raw, spec: SweepSpec) -> list[PlotSpec]:
         where = f"plots[{k}]"
         if not isinstance(p, dict):
             raise SweepError(f"{where}: expected a mapping")
-        unknown = sorted(set(p) - PLOT_KEYS)
+        unknown = sorted(str(k) for k in p if k not in PLOT_KEYS)
         if unknown:
-            raise SweepError(f"{where}.{unknown[0]}: unknown field (allowed: {', '.join(sorted(PLOT_KEYS))})")
+            raise SweepError(f"{where}.{short(unknown[0], 40)}: unknown field (allowed: {', '.join(sorted(PLOT_KEYS))})")
         for key in ("x", "y", "series"):
-            if key in p and p[key] not in cols:
-                raise SweepError(f"{where}.{key}: {p[key]!r} is not a swept input or a metric (have: {', '.join(sorted(cols))})")
+            if key in p and (not isinstance(p[key], str) or p[key] not in cols):
+                raise SweepError(one_line(f"{where}.{key}: {short(p[key])} is not a swept input or a metric "
+                                          f"(have: {', '.join(sorted(cols))})"))
+        for key in ("logx", "logy"):
+            if key in p and not isinstance(p[key], bool):
+                raise SweepError(f"{where}.{key}: expected true or false, got {short(p[key])}")
+        if "title" in p and not isinstance(p["title"], str):
+            raise SweepError(f"{where}.title: expected a string, got {short(p['title'])}")
         if "x" not in p or "y" not in p:
             raise SweepError(f"{where}: needs x and y")
         hl = p.get("hline")
-        if hl is not None and (not isinstance(hl, (int, float)) or isinstance(hl, bool)):
-            raise SweepError(f"{where}.hline: expected a number, got {hl!r}")
+        if hl is not None and finite_float(hl) is None:
+            raise SweepError(f"{where}.hline: expected a finite number, got {short(hl)}")
         out.append(PlotSpec(p["x"], p["y"], p.get("series"), bool(p.get("logx", False)), bool(p.get("logy", False)),
                             str(p.get("title", "")), None if hl is None else float(hl)))
     return out
@@ -390,17 +432,66 @@ def default_metrics(task: str, options: dict, deputies: list[str]) -> dict:
 
 
 def load_sweep(path: str | Path) -> SweepSpec:
-    """Read and validate a sweep file."""
-    path = Path(path)
-    if not path.is_file():
-        raise SweepError(f"{path}: no such sweep file")
+    """Read (:func:`formopt.io.load_yaml`: bounded, duplicate keys refused) and validate a sweep file."""
     try:
-        raw = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        raise SweepError(f"{path.name}: malformed YAML{where}: {getattr(exc, 'problem', exc)}") from None
-    return sweep_from_mapping(raw, path.resolve())
+        raw = load_yaml(path, "sweep file")
+    except SweepError:
+        raise
+    except ConfigError as exc:
+        raise SweepError(str(exc)) from None
+    return sweep_from_mapping(raw, Path(path).resolve())
+
+
+def _check_options(task: str, options: dict) -> None:
+    """The task's options, checked as the matching command checks its flags (before any case runs)."""
+    from ..models import MODEL_NAMES
+    from ..tasks import CORRECT_METHODS, PROPAGATE_METHODS, SOLVE_FOR, check_orbits_samples
+
+    allowed = {"propagate": {"model", "orbits", "samples", "method", "reference"},
+               "correct": {"method", "verify_orbits", "solve_for", "at_orbits", "mean_orbit_term", "verify_models"},
+               "solve": set(), "compare": set()}[task]
+    for k in options:
+        if k not in allowed:
+            raise SweepError(f"options.{short(k, 40)}: unknown for task {task} (allowed: {', '.join(sorted(allowed)) or 'none'})")
+    _finite_values(options, "options")
+
+    def enum(key, names, required=False):
+        if key not in options:
+            if required:
+                raise SweepError(f"options.{key}: missing")
+            return
+        v = options[key]
+        if not isinstance(v, str) or v not in names:
+            raise SweepError(f"options.{key}: unknown value {short(v)} (known: {', '.join(names)})")
+
+    try:
+        if task == "propagate":
+            enum("model", MODEL_NAMES)
+            enum("reference", MODEL_NAMES)
+            enum("method", PROPAGATE_METHODS)
+            if "orbits" in options or "samples" in options:
+                check_orbits_samples(options.get("orbits", 1.0), options.get("samples", 200), "options.orbits", "options.samples")
+        elif task == "correct":
+            enum("method", CORRECT_METHODS, required=True)
+            enum("solve_for", SOLVE_FOR)
+            vm = options.get("verify_models")
+            if vm is not None:
+                if not isinstance(vm, list) or not vm or any(not isinstance(m, str) or m not in MODEL_NAMES for m in vm):
+                    raise SweepError(f"options.verify_models: expected a list from {', '.join(MODEL_NAMES)}, got {short(vm)}")
+            for key, lo_open in (("verify_orbits", True), ("at_orbits", False)):
+                if options.get(key) is not None:
+                    from ..constants import MAX_ORBITS
+
+                    v = finite_float(options[key])
+                    if v is None or v > MAX_ORBITS or v < 0 or (lo_open and v == 0):
+                        raise SweepError(f"options.{key}: expected a number in {'(' if lo_open else '['}0, {MAX_ORBITS:g}], "
+                                         f"got {short(options[key])}")
+            if "mean_orbit_term" in options and not isinstance(options["mean_orbit_term"], bool):
+                raise SweepError(f"options.mean_orbit_term: expected true or false, got {short(options['mean_orbit_term'])}")
+    except SweepError:
+        raise
+    except ConfigError as exc:
+        raise SweepError(str(exc)) from None
 
 
 __all__ = ["SweepSpec", "SweepError", "Case", "MonteCarlo", "Perturbation", "PlotSpec", "load_sweep", "sweep_from_mapping",
