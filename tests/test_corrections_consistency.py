@@ -220,3 +220,15 @@ def test_th2_blows_up_for_unbounded_states_physically():
     assert np.linalg.norm(nl.lvlh[:, :3], axis=1).max() < 1000.0
     ok = propagate(get_model("th2"), ch, c.after, 10.0, SAMPLES)
     assert np.linalg.norm(ok.lvlh[:, :3], axis=1).max() < 20.0
+
+
+@pytest.mark.parametrize("g", VADDI_BOUNDED)
+def test_vaddi_general_formula_equals_sengupta_at_e0(g):
+    """Independent derivation: Sengupta's Delta (TH, Eq. 34 with the rho2 along-track offset terms) at
+    e = 0 is the same along-track impulse as the generalised vaddi ydot_p0 for every bounded HCW state,
+    centred or offset (the ERRATA centred-only formula is not, for y_off != 0)."""
+    ch = chief(0.0, 17.0)
+    x = state(ch, *g)
+    dv_v = apply("vaddi", ch, x).dv_kms
+    dv_s = apply("sengupta", ch, x).dv_kms
+    assert np.allclose(dv_s, dv_v, rtol=1e-9, atol=1e-12 * np.abs(dv_v).max())
