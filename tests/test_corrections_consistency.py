@@ -14,6 +14,7 @@ import pytest
 from formopt.constants import earth
 from formopt.corrections import DERIVED_FOR, apply
 from formopt.corrections.hcw import HCWGeometry, hcw_ics
+from formopt.corrections.th import th_drift_per_orbit
 from formopt.corrections.vaddi import vaddi_predicted_drift
 from formopt.elements import Chief, Elements
 from formopt.metrics import along_track_drift
@@ -122,7 +123,18 @@ def test_th_and_energy_in_their_models(method, e, f):
         c = apply(method, ch, x)
         d0, d1 = drift_m(model, ch, x), drift_m(model, ch, c.after)
         assert criterion(d0, d1), (g, d0, d1)
-        assert not [k for k in c.predicted if "drift" in k]  # nothing to compare: no drift figure printed
+        if method == "th":
+            # closed-form linear-TH drift (th_drift_per_orbit), for the th_drift_* keys `_th` should set
+            # (read from the dict once it does). Tolerance: the CLI estimator integrates y in time by the
+            # trapezoid rule on the f-uniform TH grid: relative error 6.3e-4 at e = 0.7 with 100 samples
+            # per orbit (4e-5 with 400: O(samples^-2), measured), so 1.5e-3 relative + 1 micron/orbit
+            el = ch.elements
+            p0 = c.predicted.get("th_drift_before_m_per_orbit", 1e3 * th_drift_per_orbit(x, el.f, e, ch.n))
+            p1 = c.predicted.get("th_drift_after_m_per_orbit", 1e3 * th_drift_per_orbit(c.after, el.f, e, ch.n))
+            assert p0 == pytest.approx(d0, rel=1.5e-3, abs=1e-6)
+            assert p1 == pytest.approx(d1, abs=1e-5)  # 0 against cvodes round-off (<= 1e-6 m/orbit measured)
+        else:
+            assert not [k for k in c.predicted if "drift" in k]  # energy: no drift figure printed
 
 
 def test_leader_follower_vaddi_equals_energy_root_and_sengupta_e0():

@@ -173,3 +173,22 @@ def th_correct_lvlh(x_lvlh, f_i: float, e: float, a: float, mu: float, rho0: flo
     s = lvlh_to_th(x_lvlh, f_i, e, n, rho0)
     s_c, _ = th_correct(s, f_i, e)
     return th_to_lvlh(s_c, f_i, e, n, rho0)
+
+
+def th_drift_per_orbit(x_lvlh, f_i: float, e: float, n: float) -> float:
+    """Secular along-track drift (km per chief orbit) of the linear TH motion (Sengupta Eq. 14, 16)
+    from the dimensional LVLH state x_lvlh (km, km/s) at true anomaly f_i: the growth per orbit of
+    the time mean of y, the quantity formopt.metrics.along_track_drift ("mean_y") measures.
+
+    In y = varrho_y only the c3 column of L grows: L_23 = 2 (1 + e cos f)^2 H(f), and Carter's H
+    (Eq. 17) gains dH = -3 pi e (1 - e^2)^(-5/2) per revolution, so y(f + 2 pi) - y(f) =
+    2 rho0 c3 dH (1 + e cos f); its time mean over an orbit (dt = df / (n-bar (1 + e cos f)^2),
+    n-bar = n (1 - e^2)^(-3/2)) is (1 - e^2) times that amplitude:
+    drift = -6 pi e c3 rho0 (1 - e^2)^(-3/2). At e = 0 (drift mode y = -3 f c3) it is -6 pi c3 rho0.
+    Zero after :func:`th_correct` (c3 = 0). n: chief mean motion (rad/s).
+    """
+    s = lvlh_to_th(x_lvlh, f_i, e, n, 1.0)
+    c3 = th_constants(s, f_i, e)[2]
+    if e == 0.0:
+        return float(-6.0 * np.pi * c3)
+    return float(-6.0 * np.pi * e * c3 * (1.0 - e**2) ** -1.5)
