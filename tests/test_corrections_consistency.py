@@ -60,11 +60,13 @@ def test_hcw_in_hcw(g):
 
 
 def _vaddi_predicted(c, ch, x):
-    """hcw2 figures from the predicted dict if `_vaddi` sets them, else from vaddi_predicted_drift."""
+    """hcw2 figures over ORBITS: from the predicted dict if `_vaddi` sets them (rates at t = 0 plus the
+    acceleration's a N / 2 per orbit), else from vaddi_predicted_drift(..., orbits=ORBITS)."""
+    if "hcw2_drift_before_m_per_orbit" in c.predicted:
+        grow = 0.5 * ORBITS * c.predicted["hcw2_drift_acceleration_m_per_orbit2"]
+        return c.predicted["hcw2_drift_before_m_per_orbit"] + grow, c.predicted["hcw2_drift_after_m_per_orbit"] + grow
     p = vaddi_predicted_drift(x, ch.n, ch.body.mu, ch.a, orbits=ORBITS)
-    before = c.predicted.get("hcw2_drift_before_m_per_orbit", 1e3 * p["before_km_per_orbit"])
-    after = c.predicted.get("hcw2_drift_after_m_per_orbit", 1e3 * p["after_km_per_orbit"])
-    return before, after
+    return 1e3 * p["before_km_per_orbit"], 1e3 * p["after_km_per_orbit"]
 
 
 # bounded (x_off = 0) vaddi states: centred, along-track offsets inside the hcw2 domain (see below)
