@@ -147,7 +147,9 @@ def vaddi_correction(x_h0, n: float, mu: float, r_c: float, check: bool = True) 
     x_h0: bounded HCW state (x_off = 0, any y_off; LVLH, km, km/s) or an HCWGeometry; n (rad/s), mu
     (km^3/s^2), r_c chief radius (km). Returns x_p0 = [0, 0, 0, 0, ydot_p0, 0] (see
     :func:`vaddi_ydot_p0`) and ics = x_h0 + eps x_p0, which removes the along-track secular drift
-    of Eq. 4.20 at O(eps) (and of the full nonlinear circular Eq. 4.4 up to O(rho^3/r_c^3)).
+    of Eq. 4.20 at O(eps) (and of the full nonlinear circular Eq. 4.4 up to O(rho^3/r_c^3)). For
+    y_off != 0 the truncated Eq. 4.20 keeps an O(eps^2) along-track acceleration
+    (:func:`vaddi_second_order_acceleration`; Eq. 4.4 does not: notes/corrections_consistency.md).
     """
     x0 = _as_state(x_h0, n)
     eps = vaddi_eps(mu, r_c)
