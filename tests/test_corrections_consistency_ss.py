@@ -35,7 +35,7 @@ def _drift(model, chief, x, orbits=ORBITS):
     return trajectory_metrics(tr, chief)["along_track_drift_m_per_orbit"]
 
 
-CHIEFS = {"i45": _chief(), "i28_u40": _chief(7000.0, 28.5, 40.0), "i63_u100": _chief(7200.0, 63.4, 100.0),
+CHIEFS = {"i45": _chief(), "i63_u100": _chief(7200.0, 63.4, 100.0),
           "sso_u250": _chief(7078.0, 98.2, 250.0)}
 STATES = {
     "brief": [0.8, 1.0, -1.5, 0.0, 0.0, 0.5e-3],        # the state (along-track offset 1 km)

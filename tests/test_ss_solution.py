@@ -9,7 +9,7 @@ from scipy.integrate import solve_ivp
 from scipy.linalg import expm
 
 from formopt.models.ss_solution import (
-    ss_bounded_ics, ss_constants, ss_forced, ss_j2_periodic, ss_matrix, ss_secular_terms,
+    ss_bounded_ics, ss_constants, ss_drift_free_ics, ss_forced, ss_j2_periodic, ss_matrix, ss_secular_terms,
     ss_solution, ss_stm,
 )
 
@@ -225,3 +225,23 @@ def test_secular_terms_match_solution(C, theta0):
     assert abs(resid_y.mean()) < 2e-2 * amp and abs(resid_x.mean()) < 1e-2 * amp
     # versus a wrong offset by 0.5 km the mean check would fail
     assert abs(resid_x.mean() + 0.5) > 0.4
+
+
+def test_drift_free_ics_of_the_relative_model(C):
+    """ss correction: only ydot changes (ydot = -2 n c x); the homogeneous solution (model ss)
+    has no secular term, and keeps the along-track offset y0 - 2nc xdot0 / w^2."""
+    T = 2 * np.pi / C.n
+    x0 = np.array([0.8, 1.0, -1.5, 2e-4, 0.0, 5e-4])
+    xb = ss_drift_free_ics(x0, C)
+    assert np.array_equal(np.delete(xb, 4), np.delete(x0, 4))
+    assert xb[4] == pytest.approx(-2 * C.n * np.sqrt(1 + C.s) * x0[0], rel=1e-15)
+    sec = ss_secular_terms(xb, C, include_forcing=False)
+    assert sec.drift_rate == 0.0 and sec.x_off == 0.0
+    assert sec.y_off == pytest.approx(x0[1] - 2 * C.n * C.c * x0[3] / C.w_xy**2, rel=1e-14)
+    from formopt.metrics import along_track_drift
+
+    ts = np.linspace(0, 20 * T, 4001)
+    y = (ss_stm(ts, C.n, C.s) @ xb)[:, 1]
+    assert abs(along_track_drift(ts, y, T)["mean_y"]) < 1e-5  # km/orbit (mean of y per orbit)
+    y_hcw = (ss_stm(ts, C.n, C.s) @ np.r_[x0[:4], -2 * C.n * x0[0], x0[5]])[:, 1]  # HCW bound drifts in MHCW
+    assert abs(along_track_drift(ts, y_hcw, T)["mean_y"]) > 1e-3
