@@ -80,6 +80,16 @@ def emit(args, out: Terminal, problem: Problem, command: str, doc: dict, figures
     write_outputs(args.out, files)
 
 
+def _load(path) -> Problem:
+    """The problem file, validated whole (its design section too) before any command works on it."""
+    p = load_problem(path)
+    if "design" in p.sections:
+        from .design import parse_design
+
+        parse_design(p.sections["design"], p)
+    return p
+
+
 def _plots():
     from .report import plots
 
@@ -113,7 +123,7 @@ def cmd_show(args) -> int:
 
     from .problem import resolved_mapping
 
-    problem = load_problem(args.file)
+    problem = _load(args.file)
     print(yaml.safe_dump(resolved_mapping(problem), sort_keys=False, default_flow_style=None, width=110), end="")
     return EXIT_OK
 
@@ -147,7 +157,7 @@ def _report_failures(failures: list) -> None:
 
 def cmd_propagate(args) -> int:
     check_out_dir(args.out)
-    problem = load_problem(args.file)
+    problem = _load(args.file)
     spec = problem.propagate
     model = args.model or spec.model
     orbits = args.orbits if args.orbits is not None else spec.orbits
@@ -217,7 +227,7 @@ def cmd_correct(args) -> int:
     from .corrections import DERIVED_FOR, EQUATIONS
 
     check_out_dir(args.out)
-    problem = load_problem(args.file)
+    problem = _load(args.file)
     model = DERIVED_FOR[args.method]
     plot = bool(args.out) and not args.no_plots
     verify_orbits = (5.0 if plot else None) if args.verify_orbits is None else args.verify_orbits  # run_correct checks > 0
@@ -391,7 +401,7 @@ def _run_design(args, command: str) -> int:
     from .design import compare_problem, solve_problem
 
     check_out_dir(args.out)
-    problem = load_problem(args.file)
+    problem = _load(args.file)
     if "design" not in problem.sections:
         raise ConfigError("design: missing (the problem has no design section to solve)")
     prog = Progress(args.quiet)

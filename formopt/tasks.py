@@ -11,6 +11,7 @@ JSON-ready result document whose fields the sweep's ``metrics`` paths point into
 from __future__ import annotations
 
 import contextlib
+import io
 import math
 import os
 import re
@@ -74,15 +75,18 @@ def native_stderr(sink: list):
     except OSError:  # pragma: no cover - no fd 2
         yield
         return
+    py_err, buf = sys.stderr, io.StringIO()
     with tempfile.TemporaryFile() as tmp:
         os.dup2(tmp.fileno(), 2)
+        sys.stderr = buf  # CasADi may route its messages through Python's sys.stderr
         try:
             yield
         finally:
+            sys.stderr = py_err
             os.dup2(saved, 2)
             os.close(saved)
             tmp.seek(0)
-            sink.append(tmp.read(1 << 20).decode("utf-8", "replace"))
+            sink.append(tmp.read(1 << 20).decode("utf-8", "replace") + buf.getvalue())
 
 
 _CV_CODE = re.compile(r"\b((?:CV|IDA|KIN|ARK)_[A-Z_]+)")

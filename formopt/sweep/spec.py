@@ -452,7 +452,7 @@ def _check_options(task: str, options: dict) -> None:
                "solve": set(), "compare": set()}[task]
     for k in options:
         if k not in allowed:
-            raise SweepError(f"options.{short(k, 40)}: unknown for task {task} (allowed: {', '.join(sorted(allowed)) or 'none'})")
+            raise SweepError(f"options.{str(k)[:40]}: unknown for task {task} (allowed: {', '.join(sorted(allowed)) or 'none'})")
     _finite_values(options, "options")
 
     def enum(key, names, required=False):
