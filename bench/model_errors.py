@@ -14,8 +14,6 @@ import argparse
 import json
 from pathlib import Path
 
-import numpy as np
-
 from formopt.metrics import max_axis_error
 from formopt.models import get_model
 from formopt.problem import load_problem

@@ -197,7 +197,7 @@ def _ss2(chief: Chief, x):
 def _ss2_mean(chief: Chief, x):
     """Ginn Eq. 5.28-5.38 / App. D / D.25 (errata applied): Example 5's state (``ss_mean``) plus the
     O(eps) correction with the alpha_2 / beta_2 J2 terms, bounded in the forced Eq. 5.27 (``ss2_mean``)."""
-    from ..models.ss_solution import ss_bounded_ics, ss_j2_periodic
+    from ..models.ss_solution import ss_j2_periodic
     from .ss2 import ss2_correction, ss2_drift_rate
 
     xb, pred = _ss_mean(chief, x)

@@ -208,7 +208,6 @@ def ss2_offset_acceleration(x_h0, consts, mu: float, r_c: float, theta0: float =
     n, s = consts.n, consts.s
     g = 2.0 * n * np.sqrt(1.0 + s)
     w = n * np.sqrt(1.0 - s)
-    wz = n * np.sqrt(1.0 + 3.0 * s)
     tr = ss2_reference_terms(x_h0, consts, theta0, include_j2_terms)
     Xh, Yh = _to_exp(tr.x), _to_exp(tr.y)
     v = ss2_ydot_p0(x_h0, consts, theta0, include_j2_terms)
@@ -217,7 +216,6 @@ def ss2_offset_acceleration(x_h0, consts, mu: float, r_c: float, theta0: float =
     d = np.array([0.0, 0.0, 0.0, 0.0, v, 0.0]) - q0  # homogeneous part Phi(t) d (bounded: d4 + g d0 = 0)
     Xp = [(f, X) for f, X, _, _ in co] + _to_exp([(w, d[0], d[3] / w)])
     Yp = [(f, Y) for f, _, Y, _ in co] + _to_exp([(0.0, d[1] - g * d[3] / w**2, 0.0), (w, g * d[3] / w**2, -g * d[0] / w)])
-    del wz
     tol = 1e-9 * n
 
     def mean_prod(A, B):

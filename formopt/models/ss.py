@@ -111,18 +111,18 @@ def _build(name: str) -> Model:
         key = {"sin2_i": "sin2i"}
         return np.array([d[key.get(nm, nm)] for nm in names], float)
 
-    analytic = None
-    if order == 1:
-        def analytic(chief: Chief, x0, tt) -> np.ndarray:
-            from .ss_solution import ss_constants, ss_solution, ss_stm
+    def _analytic(chief: Chief, x0, tt) -> np.ndarray:
+        from .ss_solution import ss_constants, ss_solution, ss_stm
 
-            b = chief.body
-            el = chief.elements
-            consts = ss_constants(b.mu, b.re, b.j2, el.a, el.i)
-            tt = np.asarray(tt, float)
-            if mean:
-                return ss_solution(tt, np.asarray(x0, float), consts, el.u)
-            return ss_stm(tt, consts.n, consts.s) @ np.asarray(x0, float)
+        b = chief.body
+        el = chief.elements
+        consts = ss_constants(b.mu, b.re, b.j2, el.a, el.i)
+        tt = np.asarray(tt, float)
+        if mean:
+            return ss_solution(tt, np.asarray(x0, float), consts, el.u)  # Eq. 5.23-5.25 (corrected)
+        return ss_stm(tt, consts.n, consts.s) @ np.asarray(x0, float)  # App. C STM (corrected)
+
+    analytic = _analytic if order == 1 else None
 
     frame = ("LVLH of the mean circular reference orbit (the J2 forcing also moves the chief)" if mean
              else "LVLH of the J2-perturbed chief (a deputy at the origin stays there)")
