@@ -159,8 +159,43 @@ def gravity(r, mu, re, j2):
     return ca.vertcat(-cxy * x, -cxy * y, -m3 * (1.0 + k * (3.0 - z2)) * z)
 
 
-def _forces(R, p, cols: int):
-    return ca.vertcat(*[gravity(R[3 * j:3 * j + 3], p[0], p[1], p[2]) for j in range(cols)])
+def _forces(R, p, cols: int, relative: bool = False):
+    """Accelerations of the stacked columns of R. ``relative``: column 0 is the chief's ECI
+    position r_c, the others deputy offsets d = r_d - r_c, whose acceleration is
+    g(r_c + d) - g(r_c) (the relative form of Ginn Eq. 3.27-3.28: d'' = g(r_d) - g(r_c))."""
+    if not relative:
+        return ca.vertcat(*[gravity(R[3 * j:3 * j + 3], p[0], p[1], p[2]) for j in range(cols)])
+    rc = R[0:3]
+    gc = gravity(rc, p[0], p[1], p[2])
+    jc = j2_part(rc, p[0], p[1], p[2])
+    out = [gc]
+    for j in range(1, cols):
+        d = R[3 * j:3 * j + 3]
+        out.append(twobody_difference(rc, d, p[0]) + (j2_part(rc + d, p[0], p[1], p[2]) - jc))
+    return ca.vertcat(*out)
+
+
+def j2_part(r, mu, re, j2):
+    """The J2 term of :func:`gravity` alone (Ginn Eq. 3.20)."""
+    x, y, z = r[0], r[1], r[2]
+    ir2 = 1.0 / (x * x + y * y + z * z)
+    m3k = mu * ir2 * ca.sqrt(ir2) * 1.5 * j2 * re * re * ir2
+    z2 = 5.0 * z * z * ir2
+    return ca.vertcat(-m3k * (1.0 - z2) * x, -m3k * (1.0 - z2) * y, -m3k * (3.0 - z2) * z)
+
+
+def twobody_difference(rc, d, mu):
+    """-mu (rc + d)/|rc + d|^3 + mu rc/|rc|^3 without cancellation (Encke's method; Battin,
+    *An Introduction to the Mathematics and Methods of Astrodynamics*, Sec. 9.2):
+    = -mu/|rc|^3 [d - F(q) (rc + d)], q = d.(2 rc + d)/|rc|^2, F = 1 - (1 + q)^(-3/2) written as
+    q (3 + 3q + q^2) / ((1 + q)^(3/2) ((1 + q)^(3/2) + 1)). Computed as the plain difference,
+    its rounding (eps |g| per step, integrated twice) was the relative-position floor left by
+    the relative form: 3e-4 .. 2e-3 mm over 10 orbits at e = 0.7 (measured)."""
+    rc2 = ca.dot(rc, rc)
+    q = ca.dot(d, 2.0 * rc + d) / rc2
+    s3 = (1.0 + q) * ca.sqrt(1.0 + q)
+    F = q * (3.0 + q * (3.0 + q)) / (s3 * (s3 + 1.0))
+    return -(mu / (rc2 * ca.sqrt(rc2))) * (d - F * (rc + d))
 
 
 def _tree_sum(terms: list):
@@ -181,8 +216,21 @@ def _join_rv(r, v, cols: int):
 
 
 # --------------------------------------------------------------------------- scheme pieces
-def _sc_step_expr(s, p, cols: int, k: int):
-    """One PECE step on the state s = [R, D, A_0 .. A_{k-1}] (A = h^2 a), p = [h^2 mu, re, j2]."""
+def state_size(cols: int, k: int, relative: bool = False) -> int:
+    """Length of the multistep state: [R, D, A_0 .. A_{k-1}], plus the compensation terms
+    [cR, cD] of the summed form in the relative (compensated) kernels."""
+    return 3 * cols * (k + 2 + (2 if relative else 0))
+
+
+def _sc_step_expr(s, p, cols: int, k: int, relative: bool = False):
+    """One PECE step on the state s = [R, D, A_0 .. A_{k-1}] (A = h^2 a), p = [h^2 mu, re, j2].
+
+    ``relative``: the deputy columns hold offsets from the chief (column 0), see :func:`_forces`,
+    and the sums D += h^2 (...), R += D are compensated (Kahan: the state also carries their
+    rounding errors cR, cD; p[3] = 1 is an opaque one that keeps CasADi from simplifying
+    (t - R) - y to 0). Measured without it: the chief's along-track round-off (eps |r| N^1.5)
+    shifts the pair's phase, 1.6 mm of relative error over 10 orbits at e = 0.7 with
+    18 400 steps per orbit."""
     S = [float(c) for c in stormer_weights(k)]
     C = [float(c) for c in cowell_weights(k + 1)]
     n3 = 3 * cols
@@ -190,10 +238,20 @@ def _sc_step_expr(s, p, cols: int, k: int):
     A = [s[(2 + i) * n3:(3 + i) * n3] for i in range(k)]
     # oldest terms first, the newest acceleration last: it is the one the previous step just made
     Dp = (D + _tree_sum([S[i] * A[i] for i in range(k - 1, 0, -1)])) + S[0] * A[0]
-    Ap = _forces(R + Dp, p, cols)
-    Dc = (D + _tree_sum([C[i + 1] * A[i] for i in range(k - 1, -1, -1)])) + C[0] * Ap
-    Rc = R + Dc
-    return ca.vertcat(Rc, Dc, _forces(Rc, p, cols), *A[:k - 1])
+    Ap = _forces(R + Dp, p, cols, relative)
+    if not relative:
+        Dc = (D + _tree_sum([C[i + 1] * A[i] for i in range(k - 1, -1, -1)])) + C[0] * Ap
+        Rc = R + Dc
+        return ca.vertcat(Rc, Dc, _forces(Rc, p, cols, relative), *A[:k - 1])
+    one = p[3]
+    cR, cD = s[(2 + k) * n3:(3 + k) * n3], s[(3 + k) * n3:(4 + k) * n3]
+    y = (_tree_sum([C[i + 1] * A[i] for i in range(k - 1, -1, -1)]) + C[0] * Ap) - cD
+    Dc = D + y
+    cD1 = (Dc * one - D) - y
+    y2 = Dc - (cR + cD1)  # the rounded D plus its own lost low part
+    Rc = R + y2
+    cR1 = (Rc * one - R) - y2
+    return ca.vertcat(Rc, Dc, _forces(Rc, p, cols, relative), *A[:k - 1], cR1, cD1)
 
 
 def _sc_output_expr(s, h, cols: int, k: int):
@@ -205,29 +263,30 @@ def _sc_output_expr(s, h, cols: int, k: int):
     return _join_rv(R, (D + _tree_sum([G[i] * A[i] for i in range(k - 1, -1, -1)])) / h, cols)
 
 
-def _block(cols: int, k: int, samples_per_block: int, steps_per_sample: int) -> ca.Function:
+def _block(cols: int, k: int, samples_per_block: int, steps_per_sample: int, relative: bool = False) -> ca.Function:
     """SX Function (s, p, h) -> (s', Y): ``samples_per_block`` samples of ``steps_per_sample``
     unrolled steps each, Y (6 cols x samples_per_block) the samples."""
-    n = 3 * cols * (k + 2)
-    s0 = ca.SX.sym("s", n)
-    p = ca.SX.sym("p", 3)
+    s0 = ca.SX.sym("s", state_size(cols, k, relative))
+    p = ca.SX.sym("p", 4 if relative else 3)
     h = ca.SX.sym("h")
     s, ys = s0, []
     for _ in range(samples_per_block):
         for _ in range(steps_per_sample):
-            s = _sc_step_expr(s, p, cols, k)
+            s = _sc_step_expr(s, p, cols, k, relative)
         ys.append(_sc_output_expr(s, h, cols, k))
-    return ca.Function(f"sc_block_{cols}_{samples_per_block}x{steps_per_sample}", [s0, p, h], [s, ca.horzcat(*ys)])
+    tag = "r" if relative else ""
+    return ca.Function(f"sc_block{tag}_{cols}_{samples_per_block}x{steps_per_sample}", [s0, p, h], [s, ca.horzcat(*ys)])
 
 
-def _steps_block(cols: int, k: int, steps: int) -> ca.Function:
+def _steps_block(cols: int, k: int, steps: int, relative: bool = False) -> ca.Function:
     """SX Function (s, p) -> s' of ``steps`` unrolled steps (no output)."""
-    s0 = ca.SX.sym("s", 3 * cols * (k + 2))
-    p = ca.SX.sym("p", 3)
+    s0 = ca.SX.sym("s", state_size(cols, k, relative))
+    p = ca.SX.sym("p", 4 if relative else 3)
     s = s0
     for _ in range(steps):
-        s = _sc_step_expr(s, p, cols, k)
-    return ca.Function(f"sc_steps_{cols}_{steps}", [s0, p], [s])
+        s = _sc_step_expr(s, p, cols, k, relative)
+    tag = "r" if relative else ""
+    return ca.Function(f"sc_steps{tag}_{cols}_{steps}", [s0, p], [s])
 
 
 def _rk4_back(cols: int) -> ca.Function:
@@ -278,22 +337,48 @@ def _start_state(x0, p, h, cols: int, k: int):
     q = ca.SX.sym("p", 3)
     F = ca.Function(f"forces_{cols}", [rr, q], [_forces(rr, q, cols)]).map(k)
     A = F(R, ca.repmat(ps, 1, k))
-    return ca.vertcat(R0, R0 - R[:, 1], ca.vec(A)), ps
+    # D_0 = r_0 - r_{-1} from the start formula itself (h v_0 - h^2 sum_i W_1i a_{-i}), not as a
+    # difference of two ~|r| numbers: that difference carries eps |r| (1e-12 km at 7000 km), i.e.
+    # a velocity error eps |r| / h that grows with the step count (measured: 3.8 mm over 10 orbits
+    # at e = 0.7 between 9200 and 18 400 steps per orbit, when formed as R0 - R[:, 1])
+    W1 = [float(c) for c in start_weights(k)[1]]
+    D0 = h * V0 - _tree_sum([W1[i] * A[:, i] for i in range(k)])
+    return ca.vertcat(R0, D0, ca.vec(A)), ps
 
 
 def _largest_divisor(n: int, cap: int) -> int:
     return max(d for d in range(1, min(n, cap) + 1) if n % d == 0)
 
 
-def build(order: int, cols: int, samples: int, steps_per_sample: int) -> ca.Function:
+def _to_relative(s, cols: int, k: int, d0, dv0, h):
+    """The absolute multistep state s = [R, D, A_0..A_{k-1}] with the deputy columns made
+    offsets from column 0 (the chief), plus zero compensation terms. The offsets' position is
+    d0 exactly and their D = h dv0 - sum_i W_1i (A_d - A_c)_i (the start formula applied to the
+    offsets, so no eps |r| enters from differencing absolute values)."""
+    n3 = 3 * cols
+    blocks = [s[b * n3:(b + 1) * n3] for b in range(k + 2)]
+    dA = [ca.vertcat(*[blk[3 * j:3 * j + 3] - blk[0:3] for j in range(1, cols)]) for blk in blocks[2:]]
+    W1 = [float(c) for c in start_weights(k)[1]]
+    dD = h * dv0 - _tree_sum([W1[i] * dA[i] for i in range(k)])
+    parts = [ca.vertcat(blocks[0][0:3], d0), ca.vertcat(blocks[1][0:3], dD)]
+    parts += [ca.vertcat(blocks[2 + i][0:3], dA[i]) for i in range(k)]
+    return ca.vertcat(*parts, ca.MX.zeros(2 * n3))
+
+
+def build(order: int, cols: int, samples: int, steps_per_sample: int, relative: bool = False) -> ca.Function:
     """Uncompiled CasADi Function (x0, p) -> X of the sc<order> scheme (cached per arguments).
 
     x0 (6 cols): [r, v] of each body stacked; p = [mu, re, j2, span]; X (6 cols x samples):
     the states at the uniform samples t_j = j span / (samples - 1), column 0 = x0.
+    ``relative``: body 0 is the chief in ECI, the others are given, integrated and returned as
+    offsets [r_d - r_c, v_d - v_c] (the sums R + D then carry km-sized numbers, not 7000 km
+    ones: the relative state keeps ~1e-16 of the separation instead of ~1e-16 of the orbit
+    radius per step; measured: 1.6 mm of round-off over 10 orbits at e = 0.7, 18 400 steps per
+    orbit, in the absolute form).
     """
     if order not in ORDERS:
         raise ValueError(f"order must be one of {ORDERS}, got {order}")
-    key = (order, cols, samples, steps_per_sample)
+    key = (order, cols, samples, steps_per_sample, relative)
     if key in _FUNCTIONS:
         return _FUNCTIONS[key]
     if len(_FUNCTIONS) > 128:
@@ -303,30 +388,38 @@ def build(order: int, cols: int, samples: int, steps_per_sample: int) -> ca.Func
     x0 = ca.MX.sym("x0", 6 * cols)
     pp = ca.MX.sym("p", 4)
     h = pp[3] / ((samples - 1) * m)
-    s0, ps = _start_state(x0, pp[:3], h, cols, k)
+    if relative:
+        xa = ca.vertcat(x0[:6], *[x0[6 * j:6 * j + 6] + x0[:6] for j in range(1, cols)])
+        s0, ps = _start_state(xa, pp[:3], h, cols, k)
+        s0 = _to_relative(s0, cols, k, ca.vertcat(*[x0[6 * j:6 * j + 3] for j in range(1, cols)]),
+                          ca.vertcat(*[x0[6 * j + 3:6 * j + 6] for j in range(1, cols)]), h)
+        ps = ca.vertcat(ps, 1.0)
+    else:
+        s0, ps = _start_state(x0, pp[:3], h, cols, k)
     budget = max(1, UNROLL_BUDGET // cols)
     if m <= budget:
         u = _largest_divisor(samples - 1, max(1, budget // m))
-        loop = _block(cols, k, u, m).mapaccum("loop", (samples - 1) // u)
+        loop = _block(cols, k, u, m, relative).mapaccum("loop", (samples - 1) // u)
         nb = (samples - 1) // u
         _, Y = loop(s0, ca.repmat(ps, 1, nb), ca.repmat(h, 1, nb))
     else:
         b = _largest_divisor(m, budget)
         ss = ca.MX.sym("s", s0.shape[0])
-        pm = ca.MX.sym("p", 3)
+        pm = ca.MX.sym("p", ps.shape[0])
         hm = ca.MX.sym("h")
-        inner = _steps_block(cols, k, b).fold(m // b)
+        inner = _steps_block(cols, k, b, relative).fold(m // b)
         s1 = inner(ss, ca.repmat(pm, 1, m // b))
-        sample = ca.Function("sc_sample", [ss, pm, hm], [s1, _output_fn(cols, k)(s1, hm)])
+        sample = ca.Function("sc_sample", [ss, pm, hm], [s1, _output_fn(cols, k, relative)(s1, hm)])
         loop = sample.mapaccum("loop", samples - 1)
         _, Y = loop(s0, ca.repmat(ps, 1, samples - 1), ca.repmat(h, 1, samples - 1))
-    fn = ca.Function(f"sc{order}_c{cols}_s{samples}_m{m}", [x0, pp], [ca.horzcat(x0, Y)], ["x0", "p"], ["X"])
+    tag = "r" if relative else ""
+    fn = ca.Function(f"sc{order}{tag}_c{cols}_s{samples}_m{m}", [x0, pp], [ca.horzcat(x0, Y)], ["x0", "p"], ["X"])
     _FUNCTIONS[key] = fn
     return fn
 
 
-def _output_fn(cols: int, k: int) -> ca.Function:
-    s = ca.SX.sym("s", 3 * cols * (k + 2))
+def _output_fn(cols: int, k: int, relative: bool = False) -> ca.Function:
+    s = ca.SX.sym("s", state_size(cols, k, relative))
     h = ca.SX.sym("h")
     return ca.Function(f"sc_out_{cols}", [s, h], [_sc_output_expr(s, h, cols, k)])
 
@@ -363,13 +456,14 @@ class Kernel:
 _KERNELS: dict = {}
 
 
-def kernel(order: int, cols: int, samples: int, steps_per_sample: int, use_jit: bool | None = None) -> Kernel:
+def kernel(order: int, cols: int, samples: int, steps_per_sample: int, use_jit: bool | None = None,
+           relative: bool = False) -> Kernel:
     """Cached :class:`Kernel`; ``use_jit``: None follows ``FORMOPT_JIT`` (see :mod:`formopt.jit`)."""
     enabled = jit.jit_enabled() if use_jit is None else bool(use_jit)
-    key = (order, cols, samples, steps_per_sample, enabled)
+    key = (order, cols, samples, steps_per_sample, enabled, relative)
     with _LOCK:
         if key not in _KERNELS:
-            fn = build(order, cols, samples, steps_per_sample)
+            fn = build(order, cols, samples, steps_per_sample, relative)
             cfn = jit.compiled(fn, enabled=enabled)
             method = f"sc{order}-compiled" if cfn is not fn else f"sc{order}"
             _KERNELS[key] = Kernel(cfn, method)
@@ -526,16 +620,123 @@ def _params(chief: Chief, orbits: float) -> np.ndarray:
     return np.array([b.mu, b.re, b.j2, orbits * _chief_frame(chief, "exact")[5]])
 
 
+def _lvlh_offsets(chief: Chief, X: np.ndarray, rate: str) -> tuple[np.ndarray, np.ndarray]:
+    """Deputy offsets from the chief in ECI, d = C^T rho, d' = C^T (rho' + omega x rho) (Ginn
+    Eq. 3.32 inverted, without adding the chief's 7000 km state: no eps |r_c| rounding)."""
+    C, w, *_ = _chief_frame(chief, rate)
+    rho = X[:, :3]
+    wxr = np.stack([w[1] * rho[:, 2] - w[2] * rho[:, 1], w[2] * rho[:, 0] - w[0] * rho[:, 2],
+                    w[0] * rho[:, 1] - w[1] * rho[:, 0]], axis=1)
+    return rho @ C, (X[:, 3:] + wxr) @ C
+
+
+# --------------------------------------------------------------------------- error control
+# A-posteriori estimate of the max relative-position error (step doubling, Richardson): the same
+# scheme at twice the step on a subset of the samples; the fine result's truncation error is
+# ~ |fine - coarse| / (2^p - 1). p = EST_ORDER = 8 is the LOWEST convergence order measured for
+# the relative position (error ratio per halving of h: 2^7.9 .. 2^9.3 on the thesis case and
+# e = 0.6 / 0.7 chiefs, notes/propagation_accuracy.md), so the estimate errs high. Step doubling
+# does not see round-off; :func:`roundoff_bound_km` adds an empirical bound of it.
+EST_ORDER = 8
+TARGET_FRACTION = 0.1     # the estimate is driven below TARGET_FRACTION * tol_km
+MAX_REFINE = 4            # step-count raises per call before giving up (estimate then reported)
+COARSE_SAMPLES = 100      # coarse grid: at most max(COARSE_SAMPLES, 20 K) intervals
+EPS = float(np.finfo(float).eps)
+_STEP_CACHE: dict = {}    # (order, samples, orbits, e, scale class, tol, rate) -> steps per sample
+
+
+def roundoff_bound_km(chief: Chief, orbits: float, total_steps: int) -> float:
+    """Round-off of the relative position over the span: eps g_p T^2 / (10 sqrt(N)).
+
+    eps |A| N^1.5 with |A| = h^2 g_p (g_p = mu / r_p^2, the largest acceleration; h = T / N) is
+    how a per-step rounding of the offset acceleration grows when integrated twice; the 1/10
+    is measured: with the cancellation-free offset force (:func:`twobody_difference`) the
+    floors against the 80-bit reference were 0.04-0.9 of this over 10 orbits at e = 0.6 / 0.7
+    (4e-6 .. 9e-5 mm) and the thesis case (notes/propagation_accuracy.md)."""
+    rp = chief.a * (1.0 - chief.e)
+    T = orbits * chief.period
+    return EPS * (chief.body.mu / rp ** 2) * T * T / (10.0 * math.sqrt(max(total_steps, 1)))
+
+
+def richardson_error_km(fine: np.ndarray, coarse: np.ndarray, order: int = EST_ORDER) -> float:
+    """max_j |r_fine - r_coarse| / (2^p - 1): the fine result's error when the coarse one used
+    twice the step (Richardson extrapolation of an order-p scheme)."""
+    return float(np.max(np.linalg.norm(fine[:, :3] - coarse[:, :3], axis=1))) / (2.0 ** order - 1.0)
+
+
+def coarse_grid(samples: int, m: int, orbits: float) -> tuple[int, int] | None:
+    """(G, mc): G coarse sample intervals (G divides samples - 1) of mc steps each, with
+    G mc = (samples - 1) m / 2 (twice the fine step); the largest G up to
+    max(COARSE_SAMPLES, 20 K). None when (samples - 1) m is odd."""
+    n = (samples - 1) * m
+    if n % 2:
+        return None
+    cap = max(COARSE_SAMPLES, int(math.ceil(20 * orbits)))
+    best = None
+    for g in range(1, min(samples - 1, cap) + 1):
+        if (samples - 1) % g == 0 and (n // 2) % g == 0:
+            best = g
+    return None if best is None else (best, n // 2 // best)
+
+
+def _valid_steps(m: int, samples: int, cols: int = 2) -> int:
+    """Smallest m' >= m that the kernels accept (a multiple of the unrolled block above it) and
+    that leaves an even total step count (so the coarse run has exactly twice the step)."""
+    b = max(1, UNROLL_BUDGET // cols)
+    while True:
+        mm = m if m <= b else b * int(math.ceil(m / b))
+        if ((samples - 1) * mm) % 2 == 0:
+            return mm
+        m = mm + 1
+
+
+def _run_relative(chief: Chief, X0: np.ndarray, orbits: float, samples: int, m: int, order: int,
+                  use_jit: bool | None):
+    kern = kernel(order, 2, samples, m, use_jit, relative=True)
+    return kern(X0, _params(chief, orbits)), kern.method
+
+
+def _lvlh(chief: Chief, X: np.ndarray, rate: str) -> np.ndarray:
+    return eci_to_lvlh_batch(X[:, :6], X[:, :6] + X[:, 6:], chief.body, rate)
+
+
+def estimate_error(chief: Chief, X0: np.ndarray, orbits: float, samples: int, m: int, fine_lvlh: np.ndarray,
+                   rate: str, order: int, use_jit: bool | None) -> float:
+    """Estimated max relative-position error (km) of the fine run (m steps per sample interval):
+    Richardson on the coarse grid (:func:`coarse_grid`) plus :func:`roundoff_bound_km`."""
+    g = coarse_grid(samples, m, orbits)
+    if g is None:  # pragma: no cover - _valid_steps prevents it
+        raise ValueError("odd total step count: no step-doubling estimate")
+    G, mc = g
+    Xc, _ = _run_relative(chief, X0, orbits, G + 1, mc, order, use_jit)
+    stride = (samples - 1) // G
+    trunc = richardson_error_km(fine_lvlh[::stride], _lvlh(chief, Xc, rate))
+    return trunc + roundoff_bound_km(chief, orbits, (samples - 1) * m)
+
+
+def _step_key(chief: Chief, orbits: float, samples: int, scale_km: float, tol_km: float, order: int, rate: str):
+    e = _chief_frame(chief, rate)[4]
+    return (order, samples, round(float(orbits), 6), round(e, 3), math.ceil(math.log2(max(scale_km, 1e-3))),
+            float(tol_km), rate)
+
+
 def propagate_truth(chief: Chief, x0_lvlh, orbits: float = 5.0, samples: int = 1001, rate: str = "exact",
                     tol_km: float = DEFAULT_TOL_KM, order: int = DEFAULT_ORDER, use_jit: bool | None = None,
-                    steps: int | None = None) -> Trajectory:
+                    steps: int | None = None, error_control: bool = True) -> Trajectory:
     """Truth-model (two-body + J2) trajectory of one deputy, chief and deputy in one system.
 
     x0_lvlh: deputy LVLH state at epoch [x, y, z, vx, vy, vz] (km, km/s); ``orbits`` chief
     periods sampled at ``samples`` uniform times (t = 0 included); ``rate``: LVLH frame rate
-    ("exact" or "ginn", :mod:`formopt.frames`); ``tol_km``: target max relative-position error,
-    from which the step count follows (:func:`steps_per_sample`); ``steps``: steps per sample
-    interval, overriding the target; ``use_jit``: False forces the uncompiled Function.
+    ("exact" or "ginn", :mod:`formopt.frames`); ``tol_km``: target max relative-position error;
+    ``steps``: steps per sample interval, overriding the target; ``use_jit``: False forces the
+    uncompiled Function.
+
+    The deputy is integrated as an offset from the chief with compensated sums (the "relative"
+    kernels of :func:`build`). ``error_control`` (default): the step count starts from
+    :func:`steps_per_sample` (or the count this chief / span class needed before) and is raised
+    until :func:`estimate_error` <= TARGET_FRACTION * tol_km (at most MAX_REFINE times); the
+    estimate is reported as ``integration_error_km`` (with ``steps`` given: estimated, not
+    adapted). ``error_control=False``: no estimate (None), the rule's step count.
     Same :class:`formopt.propagate.Trajectory` as :func:`formopt.propagate.propagate`.
     """
     x0 = np.asarray(x0_lvlh, float)
@@ -545,18 +746,44 @@ def propagate_truth(chief: Chief, x0_lvlh, orbits: float = 5.0, samples: int = 1
         raise ValueError("x0_lvlh must be finite")
     _check(chief, orbits, samples, rate, tol_km, order)
     samples = int(samples)
-    rd, vd = _lvlh_to_eci_one_chief(chief, x0[None, :], rate)
-    m = int(steps) if steps is not None else steps_per_sample(chief, x0, orbits, samples, tol_km, order, rate, (rd, vd))
-    if m < 1:
-        raise ValueError(f"steps must be >= 1, got {steps}")
-    X0 = np.concatenate([chief.r, chief.v, rd[0], vd[0]])
-    kern = kernel(order, 2, samples, m, use_jit)
-    X = kern(X0, _params(chief, orbits))
-    lvlh = eci_to_lvlh_batch(X[:, :6], X[:, 6:], chief.body, rate)
+    d, dv = _lvlh_offsets(chief, x0[None, :], rate)
+    eci = (chief.r + d, chief.v + dv)
+    scale = formation_scale(chief, x0, orbits, rate, eci)
+    if steps is not None:
+        m = int(steps)
+        if m < 1:
+            raise ValueError(f"steps must be >= 1, got {steps}")
+        if error_control:
+            m = _valid_steps(m, samples) if coarse_grid(samples, m, orbits) is None else m
+    else:
+        key = _step_key(chief, orbits, samples, scale, tol_km, order, rate)
+        m = _STEP_CACHE.get(key) or steps_per_sample(chief, x0, orbits, samples, tol_km, order, rate, eci)
+        if error_control:
+            m = _valid_steps(m, samples)
+    X0 = np.concatenate([chief.r, chief.v, d[0], dv[0]])
+    target = TARGET_FRACTION * tol_km
+    err = None
+    for it in range(MAX_REFINE + 1):
+        X, method = _run_relative(chief, X0, orbits, samples, m, order, use_jit)
+        lvlh = _lvlh(chief, X, rate)
+        if not error_control:
+            break
+        err = estimate_error(chief, X0, orbits, samples, m, lvlh, rate, order, use_jit)
+        if steps is not None or err <= target or it == MAX_REFINE:
+            break
+        # error ~ h^p: the step count that meets the target, 10 % margin, at least 25 % more
+        grow = max(1.25, 1.1 * (err / target) ** (1.0 / EST_ORDER))
+        m = _valid_steps(int(math.ceil(m * grow)), samples)
+    if steps is None and error_control:
+        if len(_STEP_CACHE) > 1024:
+            _STEP_CACHE.clear()
+        _STEP_CACHE[key] = m
     period = _chief_frame(chief, rate)[5]
     t = np.linspace(0.0, orbits * period, samples)
-    return Trajectory(model="truth", t=t, lvlh=lvlh, state=X, period=period, frame_rate=rate,
-                      method=kern.method, eci_chief=X[:, :6], eci_deputy=X[:, 6:])
+    state = np.hstack([X[:, :6], X[:, :6] + X[:, 6:]])
+    return Trajectory(model="truth", t=t, lvlh=lvlh, state=state, period=period, frame_rate=rate,
+                      method=method, eci_chief=state[:, :6], eci_deputy=state[:, 6:], integration_error_km=err,
+                      steps_per_orbit=(samples - 1) * m / orbits)
 
 
 @dataclass

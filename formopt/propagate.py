@@ -5,13 +5,23 @@ are sampled uniformly in time from the epoch (t = 0) over ``orbits`` chief perio
 osculating Keplerian period at epoch); the Tschauner-Hempel models uniformly in the chief's
 true anomaly over ``orbits`` revolutions, with the matching times from Kepler's equation.
 
-Integration uses CasADi's cvodes (Adams, rtol = atol = 1e-13 by default: 0.2 mm over 5 orbits for the
-thesis case in truth, measured against a converged RK4 chain; 1e-12 gives 1.2 mm) on the model's own
-``rhs`` Function. Each integrator is built once per (model, number of samples, tolerances) and
-cached: the span enters as a parameter through the time scaling s = s0 + S tau, tau in [0, 1],
-so the same integrator serves every span, chief and deputy. Closed-form solutions (HCW STM,
+Truth model (default, and ``method="auto"`` / ``"fast"``): :func:`formopt.fastprop.propagate_truth`,
+the compiled Stoermer-Cowell order-10 propagator with error control (step doubling; the
+estimated max relative-position error is ``Trajectory.integration_error_km``, driven below
+0.1 mm for the default 1 mm target). Measured against an 80-bit Taylor reference (heyoka,
+notes/propagation_accuracy.md): < 1 mm for e <= 0.7 over 100 orbits and a LEO pair over 30 days,
+where cvodes at 1e-13 was off by up to metres. Explicit non-uniform sample times ``t_s`` and a
+control ``u`` fall back to cvodes (below), with its own estimate.
+
+Other models, and ``method="integrate"`` (alias ``"cvodes"``): CasADi's cvodes (Adams,
+rtol = atol = 1e-13 by default) on the model's own ``rhs`` Function; the error estimate is the
+difference from a second run at 10x the tolerances (an over-estimate for a tolerance-
+proportional error; ``estimate_error=False`` skips it, then ``integration_error_km`` is None).
+Each integrator is built once per (model, number of samples, tolerances) and cached: the span
+enters as a parameter through the time scaling s = s0 + S tau, tau in [0, 1], so the same
+integrator serves every span, chief and deputy. Closed-form solutions (HCW STM,
 Schweighart-Sedwick solution, Yamanaka-Ankersen STM) are evaluated directly with
-``method="analytic"``.
+``method="analytic"`` (integration_error_km = 0.0: no integration).
 """
 from __future__ import annotations
 
@@ -27,6 +37,9 @@ from .models import Model
 
 DEFAULT_RTOL = 1e-13
 DEFAULT_ATOL = 1e-13
+DEFAULT_TOL_KM = 1e-6      # truth: target max relative-position error (1 mm)
+CVODES_CHECK_FACTOR = 10.0  # the cvodes error estimate: a second run at 10x the tolerances
+METHODS = ("auto", "fast", "integrate", "cvodes", "analytic")
 _INTEGRATORS: dict = {}
 
 
@@ -39,7 +52,11 @@ class Trajectory:
     eci_chief / eci_deputy: (N, 6) ECI states where the model has them (truth, nonlinear);
     period: the chief's osculating period at epoch (s), the unit of "orbits";
     frame_rate: how LVLH velocities were formed ("exact" / "ginn" for ECI models, "model" when
-    the model is written in LVLH); method: "cvodes" or "analytic".
+    the model is written in LVLH); method: "sc10-compiled" / "sc10" (formopt.fastprop),
+    "cvodes" or "analytic";
+    integration_error_km: estimated max relative-position integration error over the span
+    (km; fastprop: step doubling + round-off bound; cvodes: difference from a 10x looser run;
+    analytic: 0.0), None when not estimated; steps_per_orbit: fixed-step methods only.
     """
 
     model: str
@@ -52,6 +69,8 @@ class Trajectory:
     f: Optional[np.ndarray] = None
     eci_chief: Optional[np.ndarray] = None
     eci_deputy: Optional[np.ndarray] = None
+    integration_error_km: Optional[float] = None
+    steps_per_orbit: Optional[float] = None
 
     @property
     def orbits(self) -> np.ndarray:
@@ -136,16 +155,44 @@ def times_grid(model: Model, chief: Chief, t_s) -> tuple[np.ndarray, np.ndarray 
     return t, np.array([f_from_M(M0 + chief.n * tk, el.e) for tk in t])
 
 
+def _uniform(t: np.ndarray) -> bool:
+    """True when t is (to 1e-12 of the span) the uniform grid linspace(0, t[-1], len(t))."""
+    return bool(np.max(np.abs(t - np.linspace(0.0, t[-1], len(t)))) <= 1e-12 * t[-1])
+
+
+def resolve_method(model: Model, method: Optional[str], u=None) -> str:
+    """The method a call runs: "fast", "integrate" or "analytic" (see :func:`propagate`)."""
+    if method is None:
+        return "fast" if (model.name == "truth" and u is None) else "integrate"
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
+    if method == "auto":
+        if model.analytic is not None and u is None:
+            return "analytic"
+        return "fast" if (model.name == "truth" and u is None) else "integrate"
+    if method == "fast":
+        if model.name != "truth":
+            raise ValueError(f"method 'fast' is for the truth model only, not {model.name!r}")
+        if u is not None:
+            raise ValueError("method 'fast' has no control input (u): use method='integrate'")
+    return "integrate" if method == "cvodes" else method
+
+
 def propagate(model: Model, chief: Chief, x0_lvlh, orbits: float = 1.0, samples_per_orbit: int = 200,
-              method: str = "integrate", u=None, rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL,
-              t_s=None) -> Trajectory:
+              method: Optional[str] = None, u=None, rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL,
+              t_s=None, tol_km: float = DEFAULT_TOL_KM, estimate_error: bool = True) -> Trajectory:
     """Propagate ``model`` from the deputy's LVLH state at epoch over ``orbits`` chief periods.
 
-    method: "integrate" (cvodes on the CasADi model), "analytic" (closed form; hcw, ss, th),
-    or "auto" (analytic where the model has one and u is None, else integrate).
+    method: None (default: "fast" for the truth model without control, else "integrate"),
+    "fast" (truth only: :func:`formopt.fastprop.propagate_truth` with error control, target
+    ``tol_km``), "integrate" / "cvodes" (cvodes on the CasADi model, ``rtol`` / ``atol``),
+    "analytic" (closed form; hcw, ss, th), or "auto" (analytic where the model has one and u is
+    None, else as the default).
     u: constant LVLH control acceleration (km/s^2) over the span, or None.
     t_s: optional explicit sample times (s from the epoch, increasing, starting at 0) instead of
-    the uniform grid of ``orbits`` x ``samples_per_orbit``.
+    the uniform grid of ``orbits`` x ``samples_per_orbit``; a uniform t_s runs "fast" too, a
+    non-uniform one falls back to cvodes (its error estimated as for "integrate").
+    estimate_error: False skips the error estimate of cvodes runs (integration_error_km None).
     """
     x0 = np.asarray(x0_lvlh, float)
     if x0.shape != (6,):
@@ -157,8 +204,16 @@ def propagate(model: Model, chief: Chief, x0_lvlh, orbits: float = 1.0, samples_
         t, f = times_grid(model, chief, t_s)
         s = t if f is None else f
         n = (s - s[0]) / (s[-1] - s[0])
-    if method == "auto":
-        method = "analytic" if (model.analytic is not None and u is None) else "integrate"
+    method = resolve_method(model, method, u)
+    if method == "fast" and t_s is not None and not _uniform(t):
+        method = "integrate"
+    if method == "fast":
+        from . import fastprop  # lazy: fastprop imports Trajectory from here
+
+        rate = model.extra.get("rate", "exact")
+        K = float(t[-1] / chief.period)
+        return fastprop.propagate_truth(chief, x0, K, len(t), rate=rate, tol_km=tol_km)
+    err = None
     if method == "analytic":
         if model.analytic is None:
             raise ValueError(f"model {model.name!r} has no closed-form solution")
@@ -169,16 +224,19 @@ def propagate(model: Model, chief: Chief, x0_lvlh, orbits: float = 1.0, samples_
         else:
             X = lvlh
         used = "analytic"
-    elif method == "integrate":
+        err = 0.0
+    else:
         X0 = model.initial_state(chief, x0)
         X = integrate(model, chief, X0, s[0], s[-1], n, u, rtol, atol)
         lvlh = model.to_lvlh(chief, s, X)
         used = "cvodes"
-    else:
-        raise ValueError(f"method must be integrate, analytic or auto, got {method!r}")
+        if estimate_error:
+            k = CVODES_CHECK_FACTOR
+            Xl = integrate(model, chief, X0, s[0], s[-1], n, u, rtol * k, atol * k)
+            err = float(np.max(np.linalg.norm(model.to_lvlh(chief, s, Xl)[:, :3] - lvlh[:, :3], axis=1)))
     eci_c = eci_d = None
     if model.eci is not None and used == "cvodes":
         eci_c, eci_d = model.eci(chief, s, X)
     rate = model.extra.get("rate", "model")
     return Trajectory(model=model.name, t=t, lvlh=lvlh, state=X, period=chief.period, frame_rate=rate,
-                      method=used, f=f, eci_chief=eci_c, eci_deputy=eci_d)
+                      method=used, f=f, eci_chief=eci_c, eci_deputy=eci_d, integration_error_km=err)

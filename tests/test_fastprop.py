@@ -33,7 +33,7 @@ def jit_cache(tmp_path_factory):
 
 def cvodes(chief, x0, orbits, samples):
     spo = (samples - 1) / orbits
-    return propagate(get_model("truth"), chief, x0, orbits, int(round(spo)))
+    return propagate(get_model("truth"), chief, x0, orbits, int(round(spo)), method="integrate")
 
 
 def max_pos_err(a, b):

@@ -1,6 +1,8 @@
 """The truth model: integrals of motion and the drift of the thesis' HCW deputies."""
 import numpy as np
+import pytest
 
+from formopt import jit
 from formopt.models import get_model
 from formopt.propagate import propagate
 from formopt.verify import trajectory_metrics
@@ -44,3 +46,57 @@ def test_truth_drift_of_thesis_deputies(ginn):
     assert m1["lvlh_frame_rate"] == "exact"
     # the drift is a real energy (semi-major axis) mismatch of the linear ICs
     assert m1["sma_difference_m"] > 1.0
+
+
+# --------------------------------------------------------------------------- method dispatch
+MM = 1e-6
+
+
+def test_default_truth_is_fast_with_error_estimate(ginn):
+    """The default (and "auto", "fast") truth propagation is formopt.fastprop with its error
+    estimate; "integrate" / "cvodes" keep cvodes, which now reports an estimate too."""
+    truth = get_model("truth")
+    x0 = ginn.deputies[0].lvlh
+    d = propagate(truth, ginn.chief, x0, 2, 50)
+    assert d.method.startswith("sc10") and 0.0 < d.integration_error_km < 0.1 * MM
+    assert d.steps_per_orbit >= 50
+    for m in ("auto", "fast"):
+        np.testing.assert_array_equal(propagate(truth, ginn.chief, x0, 2, 50, method=m).lvlh, d.lvlh)
+    for m in ("integrate", "cvodes"):
+        c = propagate(truth, ginn.chief, x0, 2, 50, method=m)
+        assert c.method == "cvodes" and c.integration_error_km > 0.0
+        # cvodes at 1e-13 is good to ~0.1 mm over 2 orbits here; the two agree within that
+        assert np.max(np.linalg.norm(c.lvlh[:, :3] - d.lvlh[:, :3], axis=1)) < 0.5 * MM
+    # explicit uniform sample times run the same fast path; non-uniform ones fall back to cvodes
+    u = propagate(truth, ginn.chief, x0, t_s=d.t)
+    np.testing.assert_allclose(u.lvlh, d.lvlh, rtol=0, atol=1e-12)
+    assert u.method == d.method
+    t_nu = np.sort(np.r_[d.t, 0.5 * (d.t[3] + d.t[4])])
+    nu = propagate(truth, ginn.chief, x0, t_s=t_nu)
+    assert nu.method == "cvodes" and nu.integration_error_km is not None and len(nu.t) == len(t_nu)
+    # a control acceleration needs cvodes
+    assert propagate(truth, ginn.chief, x0, 0.5, 40, u=[0.0, 1e-9, 0.0]).method == "cvodes"
+
+
+def test_other_models_keep_their_methods(ginn):
+    x0 = ginn.deputies[0].lvlh
+    hcw = get_model("hcw")
+    assert propagate(hcw, ginn.chief, x0, 1, 40).method == "cvodes"
+    a = propagate(hcw, ginn.chief, x0, 1, 40, method="auto")
+    assert a.method == "analytic" and a.integration_error_km == 0.0
+    with pytest.raises(ValueError, match="truth model only"):
+        propagate(hcw, ginn.chief, x0, 1, 40, method="fast")
+    with pytest.raises(ValueError, match="method must be one of"):
+        propagate(hcw, ginn.chief, x0, 1, 40, method="rk4")
+
+
+def test_uncompiled_fallback_through_propagate(ginn, monkeypatch, tmp_path):
+    """No compiler (FORMOPT_JIT=0): the same scheme on CasADi's virtual machine, same numbers."""
+    truth = get_model("truth")
+    x0 = ginn.deputies[1].lvlh
+    a = propagate(truth, ginn.chief, x0, 1, 40)
+    monkeypatch.setenv("FORMOPT_JIT", "0")
+    b = propagate(truth, ginn.chief, x0, 1, 40)
+    assert b.method == "sc10" and a.method == ("sc10-compiled" if jit.find_compiler() else "sc10")
+    np.testing.assert_allclose(b.lvlh, a.lvlh, rtol=0, atol=1e-12)
+    assert b.integration_error_km == pytest.approx(a.integration_error_km, rel=1e-3)
