@@ -70,7 +70,7 @@ def test_ss2_removes_the_second_order_drift_of_the_ss_state(sname):
     ch, x = CHIEFS["i45"], np.array(STATES[sname])
     c2, c1 = apply("ss2", ch, x), apply("ss", ch, x)
     d_ss = _drift("ss2", ch, c1.after)
-    assert d_ss == pytest.approx(c2.predicted["ss2_drift_of_ss_state_m_per_orbit"], rel=0.02)
+    assert d_ss == pytest.approx(c2.predicted["drift_of_first_order_state_m_per_orbit"], rel=0.02)
     d_after = _drift("ss2", ch, c2.after)
     assert abs(d_after - predicted_drift_m_per_orbit(c2, ORBITS)) <= 0.01 * abs(d_ss) + 0.005
     if c2.predicted["offset_along_track_accel_km_s2"] == 0.0 or sname == "centred":

@@ -169,6 +169,15 @@ def _ss_mean(chief: Chief, x):
     return after, pred
 
 
+def _rename_first_order(pred: dict, model: str) -> None:
+    """The first-order step's drifts hold in its linear model, not in the second-order one:
+    keep them under names that say so (``first_order_model`` = that model)."""
+    pred["first_order_model"] = model
+    pred["first_order_model_drift_before_m_per_orbit"] = pred.pop("ss_drift_before_m_per_orbit")
+    pred["first_order_model_drift_after_m_per_orbit"] = pred.pop("ss_drift_after_m_per_orbit")
+    del pred["drift_before_m_per_orbit"]
+
+
 def _ss2(chief: Chief, x):
     """``ss``, then the O(eps) along-track correction derived for the relative ``ss2`` (no J2 forcing)."""
     from .ss2 import ss2_correction, ss2_drift_rate, ss2_offset_acceleration
@@ -186,11 +195,11 @@ def _ss2(chief: Chief, x):
     q = (5.0 * c.s + 3.0) / (c.s - 1.0)
     pred.update({"eps_1_per_km_s2": sc.eps, "ydot_p0": sc.ydot_p0, "second_order_dvy_mps": sc.eps * sc.ydot_p0 * 1e3,
                  "j2_periodic_terms_in_forcing": False,
-                 "ss2_drift_of_ss_state_m_per_orbit": d_h,  # O(eps): the ss-corrected state flown in ss2
+                 "drift_of_first_order_state_m_per_orbit": d_h,  # O(eps): the ss-corrected state flown in ss2
                  "drift_after_m_per_orbit": 0.0,  # O(eps) drift removed; O(eps^2) growth below
                  "offset_along_track_accel_km_s2": F_y,
                  "drift_growth_m_per_orbit_per_orbit": 0.5 * q * F_y * chief.period**2 * 1e3})
-    del pred["drift_before_m_per_orbit"]  # the linear ss value is not the ss2 drift of an unbounded state
+    _rename_first_order(pred, "ss")  # the linear values are not the ss2 drift of an unbounded state
     return sc.ics, pred
 
 
@@ -212,9 +221,9 @@ def _ss2_mean(chief: Chief, x):
     d_h = ss2_drift_rate(x_h0, c, chief.body.mu, chief.a, th0, 0.0, include_j2_terms=True) * T
     pred.update({"eps_1_per_km_s2": sc.eps, "ydot_p0": sc.ydot_p0, "second_order_dvy_mps": sc.eps * sc.ydot_p0 * 1e3,
                  "j2_periodic_terms_in_forcing": True,
-                 "ss2_drift_of_ss_state_m_per_orbit": d_h,
+                 "drift_of_first_order_state_m_per_orbit": d_h,
                  "drift_after_m_per_orbit": 0.0})
-    del pred["drift_before_m_per_orbit"]
+    _rename_first_order(pred, "ss_mean")
     return sc.ics_mean_orbit, pred
 
 
