@@ -129,3 +129,22 @@ def test_options_name_their_model():
     with pytest.raises(CorrectionError, match="use --method ss2"):
         apply("ss2_mean", ch, x, include_j2_terms=False)
     assert np.array_equal(apply("ss2", ch, x, include_j2_terms=False).after, apply("ss2", ch, x).after)
+
+
+def test_ss2_second_order_part_holds_in_two_body_truth():
+    """Without J2 (ss = hcw, ss2 = its second-order correction) ss2 beats ss in the truth model on
+    random 1-10 km states (measured: 48 / 48, median |ss2| / |ss| = 1e-4). With J2 the MHCW's own
+    mismatch to truth (tens of m/orbit for 1 km states with cross-track motion) can have either
+    sign, so ss2 is not better than ss on every state there (25 / 48 random states worse,
+    notes/ss_models.md); the shipped cases are tested above."""
+    from formopt.constants import load_body
+
+    body = load_body("earth_twobody")
+    rng = np.random.default_rng(1)
+    for inc, a, u in ((45.0, 6900.0, 0.0), (98.2, 7078.0, 250.0)):
+        ch = Chief.from_elements(body, Elements(a=a, e=0.0, i=np.radians(inc), raan=0.3, argp=0.0, f=np.radians(u)))
+        for rho in (1.0, 3.0, 10.0):
+            x = np.r_[rng.uniform(-1, 1, 3) * rho, rng.uniform(-1, 1, 3) * rho * ch.n]
+            d1 = _drift("truth", ch, apply("ss", ch, x).after)
+            d2 = _drift("truth", ch, apply("ss2", ch, x).after)
+            assert abs(d2) <= 0.15 * abs(d1) + 0.005, (inc, rho, d1, d2)
