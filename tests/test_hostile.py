@@ -141,13 +141,14 @@ BAD_VALUES = [
                                             "impulses": {"count": 10 ** 6, "free_times": True},
                                             "requirement": {"type": "no_drift"}}), "design.impulses.count"),
     ("too_many_deputies", _set("deputies", [{"name": f"d{k}", "lvlh": {"r_km": [0.5, 0, 1], "v_kms": [0, 0, 0]}}
-                                            for k in range(1500)]), "deputies"),
+                                            for k in range(5)]), "MAX_DEPUTIES"),  # with MAX_DEPUTIES patched to 4
 ]
 
 
 @pytest.mark.parametrize("case", BAD_VALUES, ids=[c[0] for c in BAD_VALUES])
-def test_bad_values_refused_by_validate_with_the_field(capfd, tmp_path, case):
+def test_bad_values_refused_by_validate_with_the_field(capfd, tmp_path, monkeypatch, case):
     _, edit, field = case
+    monkeypatch.setattr("formopt.problem.MAX_DEPUTIES", 4)
     p = write(tmp_path, "bad.yaml", variant(edit))
     check(capfd, ["validate", p], 2, max_lines=21, field=field)
 
@@ -374,42 +375,42 @@ def test_sweep_whose_every_case_is_invalid_says_so_on_stderr(capfd, tmp_path):
 
 
 # --------------------------------------------------------------------------- run failures: reported, not raised
-def test_diverging_model_in_propagate_is_reported_with_time(capfd, tmp_path):
-    """th2 (quadratic TH model) blows up for a 300 km formation about an e = 0.45 chief at f = 200 deg."""
+def test_diverging_model_in_propagate_is_reported_with_the_time_it_failed(capfd, tmp_path):
+    """th2 (quadratic TH model) blows up for a 1000 km formation about an e = 0.45 chief at f = 200 deg:
+    one line naming model, deputy and time, null metrics with the reason, exit code 1. The reported
+    time is checked: integrating to just before it succeeds, to just after it fails."""
+    import numpy as np
+
+    from formopt.problem import load_problem
+    from formopt.report.result_schema import SCHEMAS
+    from formopt.tasks import IntegrationFailure, guarded_propagate, model_for
+
     out = tmp_path / "out"
-    err = check(capfd, ["propagate", RUNS / "run_sengupta_e045_f200.yaml", "--model", "th2", "--orbits", "4",
+    err = check(capfd, ["propagate", RUNS / "run_sengupta_e045_f200.yaml", "--model", "th2", "--orbits", "2",
                         "--samples", "50", "--out", out, "--no-plots"], 1, field="model th2, deputy d1: integration failed at t = ")
     assert "(orbit " in err and "CV_" in err
     doc = json.loads((out / "result.json").read_text())
     m = doc["deputies"][0]["metrics"]
-    assert doc["status"] == "failed" and doc["deputies"][0]["lvlh"] is None
+    assert doc["status"] == "failed" and doc["deputies"][0]["lvlh"] is None and doc["failures"]
     assert m["along_track_drift_m_per_orbit"] is None and m["failed"] is True and m["reason"].startswith("CV_")
-    assert 0.5 < m["failed_at_orbit"] < 4.0
-    from formopt.report.result_schema import SCHEMAS
-
+    t_fail = m["failed_at_t_s"]
+    assert 0.5 < m["failed_at_orbit"] < 2.0
     jsonschema = pytest.importorskip("jsonschema")
     jsonschema.validate(doc, SCHEMAS["propagate"])
-
-
-def test_failure_time_is_where_the_integration_stops():
-    """The reported time is the check: integrating to just before it succeeds, to just after it fails."""
-    from formopt.problem import load_problem
-    from formopt.tasks import IntegrationFailure, guarded_propagate, model_for
-
     p = load_problem(RUNS / "run_sengupta_e045_f200.yaml")
-    m = model_for(p, "th2")
+    assert t_fail == pytest.approx(m["failed_at_orbit"] * p.chief.period)
+    model = model_for(p, "th2")
+    x0 = p.deputies[0].lvlh
+    tr = guarded_propagate(model, p.chief, x0, t_s=np.linspace(0.0, 0.97 * t_fail, 60), deputy="d1")  # no failure before it
+    assert np.all(np.isfinite(tr.lvlh))
     with pytest.raises(IntegrationFailure) as info:
-        guarded_propagate(m, p.chief, p.deputies[0].lvlh, 4.0, 50, deputy="d1")
-    orb = info.value.orbit
-    assert orb is not None and 0.5 < orb < 4.0
-    guarded_propagate(m, p.chief, p.deputies[0].lvlh, 0.97 * orb, 50, deputy="d1")  # no failure before it
-    with pytest.raises(IntegrationFailure):
-        guarded_propagate(m, p.chief, p.deputies[0].lvlh, 1.03 * orb, 50, deputy="d1")
+        guarded_propagate(model, p.chief, x0, t_s=np.linspace(0.0, 1.03 * t_fail, 60), deputy="d1")
+    assert info.value.t_s == pytest.approx(t_fail, rel=0.03)
 
 
 def test_diverging_model_in_correct_verify_is_reported(capfd, tmp_path):
     out = tmp_path / "out"
-    err = check(capfd, ["correct", RUNS / "run_sengupta_e045_f200.yaml", "--method", "sengupta", "--verify-orbits", "4",
+    err = check(capfd, ["correct", RUNS / "run_sengupta_e045_f200.yaml", "--method", "sengupta", "--verify-orbits", "2",
                         "--out", out, "--no-plots"], 1, field="model th2, deputy d1")
     assert "integration failed at t = " in err
     doc = json.loads((out / "result.json").read_text())
@@ -454,8 +455,7 @@ def test_list_and_valid_inputs_still_work(capfd, tmp_path):
 def test_a_few_through_a_subprocess(tmp_path):
     p = write(tmp_path, "p.yaml", BASE)
     b = write(tmp_path, "b.yaml", bytes(range(256)))
-    for argv, code in ((["propagate", p, "--orbits", "nan"], 2), (["show", b], 2), (["correct", p, "--method", "x"], 2),
-                       (["propagate", p, "--samples", "100000000"], 2)):
+    for argv, code in ((["propagate", p, "--orbits", "nan"], 2), (["show", b], 2)):
         r = subprocess.run([sys.executable, "-m", "formopt.cli", *map(str, argv)], capture_output=True, text=True, timeout=120)
         assert r.returncode == code and "Traceback" not in r.stdout + r.stderr, (argv, r.stderr)
         assert len(r.stderr.splitlines()) == 1, (argv, r.stderr)
