@@ -148,3 +148,26 @@ def test_ss2_second_order_part_holds_in_two_body_truth():
             d1 = _drift("truth", ch, apply("ss", ch, x).after)
             d2 = _drift("truth", ch, apply("ss2", ch, x).after)
             assert abs(d2) <= 0.15 * abs(d1) + 0.005, (inc, rho, d1, d2)
+
+
+def test_mean_methods_are_ginn_examples_5_and_6():
+    """ss_mean = Example 5 (x-dot, y-dot with the corrected mean-orbit J2 term), ss2_mean adds
+    eps * Example 6's y-dot_p0 (corrected closed form, Ginn's total-position parametrisation)."""
+    from formopt.corrections.ss2 import ss2_eps, ss2_ydot_p0_example6
+    from formopt.corrections import _ss_consts
+
+    prob = load_problem(P / "ginn_example6.yaml")
+    ch = prob.chief
+    C = _ss_consts(ch)
+    assert abs(ch.elements.u) < 1e-9  # the thesis chief starts at the node (theta0 = 0)
+    b = ch.body
+    for d in prob.deputies:
+        x = d.lvlh
+        c5 = apply("ss_mean", ch, x)
+        n, s, k = C.n, C.s, C.k
+        assert c5.after[3] == pytest.approx(x[1] * n * (1 - s) / (2 * np.sqrt(1 + s)), rel=1e-9, abs=1e-15)
+        term = 3 * n**2 * b.j2 * b.re**2 * (1 - np.cos(2 * ch.elements.i)) / (8 * k * C.r_c)
+        assert c5.after[4] == pytest.approx(-2 * n * np.sqrt(1 + s) * x[0] + term, rel=1e-9)
+        c6 = apply("ss2_mean", ch, x)
+        v = ss2_ydot_p0_example6(c5.after, C)
+        assert c6.after[4] - c5.after[4] == pytest.approx(ss2_eps(b.mu, C.r_c) * v, rel=1e-9)
