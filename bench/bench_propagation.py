@@ -11,8 +11,12 @@ Tables (Markdown, medians, ratios from this run):
   (a1) integration core: ECI initial state -> ECI states at the samples;
   (a2) end to end: deputy LVLH initial state -> LVLH relative trajectory (the same frame
        conversions, formopt.frames, added to every competitor);
+  (c)  long spans (needs heyoka): e = 0.6 / 0.7 pairs over 10-100 orbits, a LEO pair over 30
+       days, problems/heo_pair.yaml over 30 orbits: the default, cvodes and heyoka, each error
+       against the long-double reference and the default's reported estimate;
   (b)  Monte Carlo: 1000 deputies about the chief, 5 orbits, final LVLH states.
-Run: python bench/bench_propagation.py [--quick] [--repeat N] [--deputies N]
+The formopt default (`propagate`, fastprop with error control) includes its coarse run.
+Run: python bench/bench_propagation.py [--quick] [--repeat N] [--deputies N] [--no-long]
 """
 from __future__ import annotations
 
@@ -119,6 +123,24 @@ def heyoka_sys(body, fp=None):
     return eqs
 
 
+def ld_reference(ch, x0_lvlh, grid):
+    """LVLH relative states from heyoka in long double (tol 1e-19); the deputy's offset from the
+    chief is added in long double (no float64 rounding of r_c + rho in the reference)."""
+    from formopt.frames import lvlh_dcm, lvlh_rate
+
+    C = lvlh_dcm(ch.r, ch.v)
+    w = lvlh_rate(ch.r, ch.v, ch.body, "exact")
+    rho, drho = np.asarray(x0_lvlh[:3], float), np.asarray(x0_lvlh[3:], float)
+    off = np.r_[C.T @ rho, C.T @ (drho + np.cross(w, rho))]
+    xc = np.array(np.r_[ch.r, ch.v], dtype=np.longdouble)
+    X0 = np.concatenate([xc, xc + np.array(off, dtype=np.longdouble)])
+    ta = hy.taylor_adaptive(heyoka_sys(ch.body, np.longdouble), X0, tol=np.longdouble(1e-19),
+                            fp_type=np.longdouble, compact_mode=True)
+    X = ta.propagate_grid(np.array(grid, dtype=np.longdouble))[5]
+    Xc = np.array(X[:, :6], float)
+    return eci_to_lvlh_batch(Xc, Xc + np.array(X[:, 6:] - X[:, :6], float), ch.body)
+
+
 def loosest(tols, err_of, limit=1 * MM):
     """Loosest tolerance in ``tols`` (sorted loose -> tight) whose error is <= limit."""
     for tol in tols:
@@ -157,14 +179,12 @@ def single(P, orbits, samples, repeat):
 
     # reference
     if hy is not None:
-        ta = hy.taylor_adaptive(heyoka_sys(body, np.longdouble), np.array(X0, dtype=np.longdouble),
-                                tol=np.longdouble(1e-19), fp_type=np.longdouble, compact_mode=True)
-        Xref = np.array(ta.propagate_grid(np.array(grid, dtype=np.longdouble))[5], dtype=float)
+        ref = ld_reference(ch, x0, grid)
         ref_name = "heyoka long double, tol 1e-19"
     else:
         Xref = integrate(truth, ch, X0, 0.0, T, samples, rtol=1e-14, atol=1e-14)
         ref_name = "cvodes Adams, tol 1e-14"
-    ref = to_lvlh(Xref)
+        ref = to_lvlh(Xref)
     cross = integrate(truth, ch, X0, 0.0, T, samples, rtol=1e-14, atol=1e-14) if hy is not None else \
         fastprop.propagate_truth(ch, x0, orbits, samples, order=12, steps=8).state
     print(f"\nreference: {ref_name}; cross-check ({'cvodes 1e-14' if hy is not None else 'sc12, 8 steps/sample'}): "
@@ -172,26 +192,45 @@ def single(P, orbits, samples, repeat):
 
     core, e2e = [], []  # (method, setting, err_km, seconds)
 
-    # formopt fast path
-    m = fastprop.steps_per_sample(ch, x0, orbits, samples, 1e-6)
+    # formopt fast path: the relative kernel alone, fine + coarse (error control), and the public
+    # default `propagate` (LVLH in -> LVLH out, error control included)
+    tr0 = propagate(truth, ch, x0, orbits, (samples - 1) // orbits)  # settles the step count
+    m = int(round(tr0.steps_per_orbit * orbits / (samples - 1)))
+    G, mc = fastprop.coarse_grid(samples, m, orbits)
+    d, dv = fastprop._lvlh_offsets(ch, np.asarray(x0)[None, :], "exact")
+    X0r = np.concatenate([ch.r, ch.v, d[0], dv[0]])
+    p = fastprop._params(ch, orbits)
     for use_jit in (True, False):
-        kern = fastprop.kernel(fastprop.DEFAULT_ORDER, 2, samples, m, use_jit)
-        p = fastprop._params(ch, orbits)
+        kern = fastprop.kernel(fastprop.DEFAULT_ORDER, 2, samples, m, use_jit, relative=True)
+        kc = fastprop.kernel(fastprop.DEFAULT_ORDER, 2, G + 1, mc, use_jit, relative=True)
         label = "formopt fastprop " + ("compiled" if kern.method.endswith("compiled") else "not compiled")
-        setting = f"{kern.method}, tol_km 1e-6 -> {m * (samples - 1) // orbits} steps/orbit"
-        t, X = timed(lambda: kern(X0, p), repeat if use_jit else max(3, repeat // 5))
-        core.append((label, setting, pos_err(to_lvlh(X), ref), t))
-        t, tr = timed(lambda: fastprop.propagate_truth(ch, x0, orbits, samples, use_jit=use_jit),
-                      repeat if use_jit else max(3, repeat // 5))
-        e2e.append((label + " `propagate_truth`", setting, pos_err(tr.lvlh, ref), t))
+        setting = f"{kern.method}, {m * (samples - 1) // orbits} steps/orbit"
+        r = repeat if use_jit else max(3, repeat // 5)
+
+        def rel_to_abs(X):
+            return np.hstack([X[:, :6], X[:, :6] + X[:, 6:]])
+        t, X = timed(lambda: kern(X0r, p), r)
+        core.append((label + ", fine run only", setting, pos_err(to_lvlh(rel_to_abs(X)), ref), t))
+        t, X = timed(lambda: (kern(X0r, p), kc(X0r, p))[0], r)
+        core.append((label + ", fine + coarse run (error control)", setting + f"; coarse {G} x {mc} steps",
+                     pos_err(to_lvlh(rel_to_abs(X)), ref), t))
+        if use_jit:
+            t, tr = timed(lambda: propagate(truth, ch, x0, orbits, (samples - 1) // orbits), r)
+            e2e.append(("formopt `propagate` default (fastprop + error control)",
+                        setting + f"; reported error {tr.integration_error_km / MM:.2g} mm", pos_err(tr.lvlh, ref), t))
+        t, tr = timed(lambda: fastprop.propagate_truth(ch, x0, orbits, samples, use_jit=use_jit, steps=m,
+                                                       error_control=False), r)
+        e2e.append((label + " `propagate_truth`, no error control", setting, pos_err(tr.lvlh, ref), t))
 
     # formopt cvodes
     for tol in (1e-12, 1e-13):
         spo = (samples - 1) // orbits
         t, X = timed(lambda: integrate(truth, ch, X0, 0.0, T, samples, rtol=tol, atol=tol), max(3, repeat // 4))
         core.append(("formopt cvodes Adams `integrate`", f"tol {tol:g}", pos_err(to_lvlh(X), ref), t))
-        t, tr = timed(lambda: propagate(truth, ch, x0, orbits, spo, rtol=tol, atol=tol), max(3, repeat // 4))
-        e2e.append(("formopt cvodes Adams `propagate`", f"tol {tol:g}", pos_err(tr.lvlh, ref), t))
+        t, tr = timed(lambda: propagate(truth, ch, x0, orbits, spo, method="integrate", rtol=tol, atol=tol,
+                                        estimate_error=False), max(3, repeat // 4))
+        e2e.append(("formopt cvodes Adams `propagate(method=\"integrate\")`", f"tol {tol:g}, no estimate",
+                    pos_err(tr.lvlh, ref), t))
 
     # scipy DOP853, numpy RHS
     rhs = numpy_rhs(body)
@@ -226,6 +265,12 @@ def single(P, orbits, samples, repeat):
         core.append(("heyoka `taylor_adaptive.propagate_grid`", f"tol {tol_h:g}", pos_err(to_lvlh(X), ref), t))
         t, L = timed(lambda: to_lvlh(hy_run(ta, from_lvlh())), repeat)
         e2e.append(("heyoka + formopt.frames conversions", f"tol {tol_h:g}", pos_err(L, ref), t))
+        # heyoka at the accuracy of formopt's default (equal or better accuracy comparison)
+        target = next(e for n, _, e, _ in e2e if n.startswith("formopt `propagate` default"))
+        tol_m, _ = loosest([1e-11, 1e-12, 1e-13, 1e-14, 1e-15, 1e-16], hy_err, limit=max(target, 1e-12))
+        tam = tas[tol_m]
+        t, L = timed(lambda: to_lvlh(hy_run(tam, from_lvlh())), repeat)
+        e2e.append(("heyoka + frames, at the default's accuracy", f"tol {tol_m:g}", pos_err(L, ref), t))
 
     header = ["method", "setting", "max rel. pos. error (mm)", "time (ms)", "vs heyoka", "vs scipy"]
     for title, rows in (("(a1) integration core: ECI initial state -> ECI states at the samples", core),
@@ -236,6 +281,71 @@ def single(P, orbits, samples, repeat):
               header, [(n, s, fmt(e / MM, ".3g"), fmt(t * 1e3, ".3f"),
                         fmt(t / base_h if base_h else None, ".2f"), fmt(t / base_s, ".3f")) for n, s, e, t in rows])
     return tol_s
+
+
+# --------------------------------------------------------------------------- (c) long spans
+def pair(e, rp=7000.0, sep_km=3.0):
+    """Chief of perigee radius rp (epoch at perigee) and an equal-a deputy (tests/test_truth_reference.py)."""
+    from formopt.constants import load_body
+    from formopt.elements import Chief, Elements
+    from formopt.frames import eci_to_lvlh
+
+    body = load_body("earth_jgm2")
+    a = rp / (1.0 - e)
+    ch = Chief.from_elements(body, Elements(a, e, np.radians(50.0), 0.3, 0.7, 0.0))
+    d = sep_km / rp
+    dep = Chief.from_elements(body, Elements(a, e, np.radians(50.0) + 0.6 * d, 0.3 + 0.3 * d, 0.7 + 0.5 * d, -0.5 * d))
+    return ch, np.asarray(eci_to_lvlh(ch.r, ch.v, dep.r, dep.v, body, "exact"), float)
+
+
+def long_spans(P, repeat):
+    """Default propagate, cvodes (1e-13 default, 1e-14) and heyoka f64 (loosest tol <= 1 mm) on
+    long spans; errors against the long-double reference at the same samples."""
+    truth = get_model("truth")
+    heo = load_problem(ROOT / "problems" / "heo_pair.yaml")
+    cases = []
+    for e, K in ((0.6, 100), (0.7, 10), (0.7, 100)):
+        ch, x0 = pair(e)
+        cases.append((f"e = {e} pair (rp 7000 km), {K} orbits", ch, x0, K, 4 if K >= 100 else 20))
+    cases.append(("LEO pair (Ginn Ex. 1 deputy 1), 30 days", P.chief, P.deputies[0].lvlh, 30 * 86400.0 / P.chief.period, 4))
+    cases.append(("heo_pair.yaml (e = 0.8), 30 orbits", heo.chief, heo.deputies[0].lvlh, 30, 400 // 30))
+    rows = []
+    for name, ch, x0, K, spo in cases:
+        t_first = time.perf_counter()
+        tr = propagate(truth, ch, x0, K, spo)
+        t_first = time.perf_counter() - t_first
+        ref = ld_reference(ch, x0, tr.t)
+        t, tr = timed(lambda: propagate(truth, ch, x0, K, spo), repeat)
+        rows.append((name, "formopt `propagate` default", f"{tr.method}, {tr.steps_per_orbit:.0f} steps/orbit "
+                     f"(first call {t_first:.1f} s incl. compile)", pos_err(tr.lvlh, ref), tr.integration_error_km, t))
+        for tol in (1e-13, 1e-14):
+            t, c = timed(lambda: propagate(truth, ch, x0, K, spo, method="integrate", rtol=tol, atol=tol,
+                                           estimate_error=False), 1)
+            est = propagate(truth, ch, x0, K, spo, method="integrate", rtol=tol, atol=tol).integration_error_km
+            rows.append((name, "cvodes Adams `method=\"integrate\"`", f"tol {tol:g}", pos_err(c.lvlh, ref), est, t))
+        if hy is not None:
+            X0 = truth.initial_state(ch, x0)
+            grid = tr.t
+
+            def hy_run(tol):
+                ta = hy.taylor_adaptive(heyoka_sys(ch.body), X0, tol=tol)
+                X = ta.propagate_grid(grid)[5]
+                return eci_to_lvlh_batch(X[:, :6], X[:, 6:], ch.body), ta
+            tol_h, _ = loosest([1e-10, 1e-11, 1e-12, 1e-13, 1e-14, 1e-15], lambda tol: pos_err(hy_run(tol)[0], ref))
+            _, ta = hy_run(tol_h)
+
+            def hy_again():
+                ta.time = 0.0
+                ta.state[:] = X0
+                X = ta.propagate_grid(grid)[5]
+                return eci_to_lvlh_batch(X[:, :6], X[:, 6:], ch.body)
+            t, L = timed(hy_again, repeat)
+            rows.append((name, "heyoka f64 + frames", f"tol {tol_h:g} (loosest <= 1 mm)", pos_err(L, ref), None, t))
+    table("(c) long spans: max LVLH relative-position error vs heyoka long double (tol 1e-19), time of a "
+          f"repeated call (median of {repeat}; the default's step count settled by the first call)",
+          ["case", "method", "setting", "error (mm)", "reported estimate (mm)", "time (ms)"],
+          [(c, m, st, fmt(e / MM, ".3g"), fmt(None if est is None else est / MM, ".3g"), fmt(t * 1e3, ".1f"))
+           for c, m, st, e, est, t in rows])
 
 
 # --------------------------------------------------------------------------- (b) Monte Carlo
@@ -278,14 +388,16 @@ def monte_carlo(P, orbits, n_dep, n_loop, tol_scipy, repeat):
                  pos_err(F[:n_chk], refs), n_dep / t))
 
     def loop_fast():
-        return np.array([fastprop.propagate_truth(ch, x, orbits, 2, steps=m).lvlh[-1] for x in X[:n_loop]])
+        return np.array([fastprop.propagate_truth(ch, x, orbits, 2, steps=m, error_control=False).lvlh[-1]
+                         for x in X[:n_loop]])
     t, F = timed(loop_fast, 1)
     rows.append(("Python loop of `fastprop.propagate_truth`", f"{n_loop} timed, scaled", pos_err(F[:n_chk], refs[:n_loop]), n_loop / t))
 
     n_cv = max(5, n_loop // 4)
 
     def loop_cvodes():
-        return np.array([propagate(truth, ch, x, orbits, 4).lvlh[-1] for x in X[:n_cv]])
+        return np.array([propagate(truth, ch, x, orbits, 4, method="integrate", estimate_error=False).lvlh[-1]
+                         for x in X[:n_cv]])
     t, F = timed(loop_cvodes, 1)
     rows.append(("Python loop of `propagate.propagate` (cvodes)", f"tol 1e-13, {n_cv} timed, scaled",
                  pos_err(F[:min(n_chk, n_cv)], refs[:min(n_chk, n_cv)]), n_cv / t))
@@ -344,6 +456,7 @@ def main():
     ap.add_argument("--quick", action="store_true", help="smoke run: few repeats, 100 deputies")
     ap.add_argument("--repeat", type=int, default=None)
     ap.add_argument("--deputies", type=int, default=None)
+    ap.add_argument("--no-long", action="store_true", help="skip table (c), the long spans")
     args = ap.parse_args()
     repeat = args.repeat or (5 if args.quick else 50)
     n_dep = args.deputies or (100 if args.quick else 1000)
@@ -353,6 +466,8 @@ def main():
     print(f"jit: {'on' if jit.jit_enabled() else 'off (FORMOPT_JIT=0)'}; cache {jit.cache_dir()}")
     P = load_problem(ROOT / "problems" / "ginn_example1.yaml")
     tol_s = single(P, 5, 1001, repeat)
+    if hy is not None and not args.no_long:
+        long_spans(P, max(1, repeat // 10))
     monte_carlo(P, 5, n_dep, n_loop, tol_s, max(1, repeat // 10))
     sys.stdout.flush()
 

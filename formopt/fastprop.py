@@ -35,6 +35,23 @@ factor ~ (k h)^2 |dg/dr| (about 10 for the default steps), so the start error is
 of the scheme's own truncation error. All samples, including those in the first k steps, then
 come from the multistep loop, and sample 0 is the initial state exactly.
 
+Relative form (the kernels of :func:`propagate_truth`, ``relative=True``): the deputy is
+integrated as its ECI offset d = r_d - r_c from the chief, d'' = g(r_c + d) - g(r_c), the
+two-body part of that difference in Encke's cancellation-free form (:func:`twobody_difference`),
+and the sums D += h^2 (...), R += D are compensated (Kahan); D_0 comes from the start formula,
+not from differencing two back values. Measured against an 80-bit reference (e = 0.7, 10 orbits,
+notes/propagation_accuracy.md): the absolute form has a round-off floor of 0.24-0.6 mm that
+grows with the step count; the relative form 1e-5 .. 1e-4 mm.
+
+Error control (:func:`propagate_truth`, :func:`estimate_error`): step doubling. A coarse run at
+twice the step on a subset of the samples gives the fine run's truncation error as
+|fine - coarse| / (2^8 - 1) (8 = the lowest measured order of the relative position), plus an
+empirical round-off bound (:func:`roundoff_bound_km`); the step count is raised until the
+estimate is below a tenth of ``tol_km`` and remembered per chief / span class. The estimate is
+``Trajectory.integration_error_km``; measured 3.7-5.2 times the true error (thesis case, e = 0.6
+and 0.7 pairs over 10 and 100 orbits, LEO over 30 days). Cost: the coarse run, about half the
+fine one.
+
 Chief and deputy use one step sequence (one system, or the same kernel for every deputy of a
 Monte Carlo batch, where the chief is integrated once: a fixed-step method applied to
 decoupled bodies with identical steps is the same as applied to the stacked system), so their
@@ -52,10 +69,14 @@ m reaching the target.
 
 Public API:
 
-- ``propagate_truth(chief, x0_lvlh, orbits=5, samples=1001, rate="exact", tol_km=1e-6)`` ->
-  :class:`formopt.propagate.Trajectory` (method "sc10-compiled", or "sc10" uncompiled);
+- ``propagate_truth(chief, x0_lvlh, orbits=5, samples=1001, rate="exact", tol_km=1e-6,
+  error_control=True)`` -> :class:`formopt.propagate.Trajectory` (method "sc10-compiled", or
+  "sc10" uncompiled; ``integration_error_km``, ``steps_per_orbit``); what
+  :func:`formopt.propagate.propagate` runs for the truth model by default;
 - ``propagate_batch(chief, X0_lvlh (N, 6), orbits, rate="exact", tol_km=1e-6)`` -> final LVLH
-  states (N, 6); ``propagate_batch_grid(..., samples)`` -> :class:`Batch` with every sample;
+  states (N, 6); ``propagate_batch_grid(..., samples)`` -> :class:`Batch` with every sample
+  (still the absolute form and the step rule alone, no error estimate: Monte Carlo at 5-orbit
+  spans, where the absolute form's floor is ~1e-3 mm);
 - ``steps_per_orbit`` / ``steps_per_sample``: the step-count rule; ``build`` / ``kernel``: the
   CasADi Function and its cached (compiled) evaluator.
 
@@ -84,7 +105,8 @@ DEFAULT_TOL_KM = 1e-6   # target max relative-position error (km): 1 mm
 ORDERS = (8, 10, 12)
 START_SWEEPS = 4
 UNROLL_BUDGET = 10  # steps x columns unrolled per loop iteration of the generated code
-BATCH_COLUMNS = 2   # bodies integrated side by side in one Monte Carlo kernel call
+BATCH_DEPUTIES = 3  # deputy offsets integrated beside the chief in one Monte Carlo kernel call
+BATCH_COLUMNS = BATCH_DEPUTIES + 1
 
 _FUNCTIONS: dict = {}
 _LOCK = threading.Lock()
@@ -471,10 +493,10 @@ def kernel(order: int, cols: int, samples: int, steps_per_sample: int, use_jit: 
 
 
 def batch_kernel(order: int, cols: int, samples: int, steps_per_sample: int, n_chunks: int,
-                 use_jit: bool | None = None) -> Kernel:
+                 use_jit: bool | None = None, relative: bool = False) -> Kernel:
     """:func:`kernel` mapped (serially, inside CasADi) over ``n_chunks`` groups of ``cols``
     bodies; p is shared. x0: (6 cols n_chunks); result (n_chunks samples, 6 cols)."""
-    base = kernel(order, cols, samples, steps_per_sample, use_jit)
+    base = kernel(order, cols, samples, steps_per_sample, use_jit, relative)
     key = ("map", id(base.fn), n_chunks)
     with _LOCK:
         if key not in _KERNELS:
@@ -679,12 +701,22 @@ def coarse_grid(samples: int, m: int, orbits: float) -> tuple[int, int] | None:
     return None if best is None else (best, n // 2 // best)
 
 
+def _ladder(q: int) -> int:
+    """q rounded up to 2^k j with j in 8..15 above 16 (at most 12.5 % more): few distinct step
+    counts, so cases of a sweep share compiled kernels (each costs seconds of gcc)."""
+    if q <= 16:
+        return q
+    k = 2 ** (int(math.floor(math.log2(q))) - 3)
+    return k * int(math.ceil(q / k))
+
+
 def _valid_steps(m: int, samples: int, cols: int = 2) -> int:
-    """Smallest m' >= m that the kernels accept (a multiple of the unrolled block above it) and
-    that leaves an even total step count (so the coarse run has exactly twice the step)."""
+    """Smallest m' >= m on the step ladder that the kernels accept (a multiple of the unrolled
+    block above it, :func:`_ladder` of the block count) and that leaves an even total step count
+    (so the coarse run has exactly twice the step)."""
     b = max(1, UNROLL_BUDGET // cols)
     while True:
-        mm = m if m <= b else b * int(math.ceil(m / b))
+        mm = m if m <= b else b * _ladder(int(math.ceil(m / b)))
         if ((samples - 1) * mm) % 2 == 0:
             return mm
         m = mm + 1
@@ -753,8 +785,6 @@ def propagate_truth(chief: Chief, x0_lvlh, orbits: float = 5.0, samples: int = 1
         m = int(steps)
         if m < 1:
             raise ValueError(f"steps must be >= 1, got {steps}")
-        if error_control:
-            m = _valid_steps(m, samples) if coarse_grid(samples, m, orbits) is None else m
     else:
         key = _step_key(chief, orbits, samples, scale, tol_km, order, rate)
         m = _STEP_CACHE.get(key) or steps_per_sample(chief, x0, orbits, samples, tol_km, order, rate, eci)
@@ -766,8 +796,8 @@ def propagate_truth(chief: Chief, x0_lvlh, orbits: float = 5.0, samples: int = 1
     for it in range(MAX_REFINE + 1):
         X, method = _run_relative(chief, X0, orbits, samples, m, order, use_jit)
         lvlh = _lvlh(chief, X, rate)
-        if not error_control:
-            break
+        if not error_control or coarse_grid(samples, m, orbits) is None:
+            break  # (explicit steps with an odd total: no exact step doubling, err stays None)
         err = estimate_error(chief, X0, orbits, samples, m, lvlh, rate, order, use_jit)
         if steps is not None or err <= target or it == MAX_REFINE:
             break
@@ -803,9 +833,11 @@ def propagate_batch_grid(chief: Chief, X0_lvlh, orbits: float, samples: int = 2,
                          steps: int | None = None) -> Batch:
     """Deputies X0_lvlh (N, 6) about one chief, sampled at ``samples`` uniform times.
 
-    The chief and the deputies run through one compiled kernel of BATCH_COLUMNS bodies side by
-    side with the same step sequence (the chief once), so every deputy's relative state is the
-    one the stacked chief + deputy system gives (:func:`propagate_truth` with the same steps).
+    Relative form, as :func:`propagate_truth`: each kernel call integrates the chief and
+    BATCH_DEPUTIES deputy offsets with the same step sequence (the chief once per group, the
+    price of the relative form: 1 + 1/BATCH_DEPUTIES bodies per deputy), so every deputy's
+    relative state is the one :func:`propagate_truth` gives with the same steps (no error
+    estimate here: Monte Carlo callers pick the step count, e.g. from :func:`steps_per_sample`).
     """
     X = np.asarray(X0_lvlh, float)
     if X.ndim != 2 or X.shape[1] != 6 or X.shape[0] < 1:
@@ -814,22 +846,24 @@ def propagate_batch_grid(chief: Chief, X0_lvlh, orbits: float, samples: int = 2,
         raise ValueError("X0_lvlh must be finite")
     _check(chief, orbits, samples, rate, tol_km, order)
     samples = int(samples)
-    rd, vd = _lvlh_to_eci_one_chief(chief, X, rate)
-    m = int(steps) if steps is not None else steps_per_sample(chief, X, orbits, samples, tol_km, order, rate, (rd, vd),
-                                                                        BATCH_COLUMNS)
+    d, dv = _lvlh_offsets(chief, X, rate)
+    m = int(steps) if steps is not None else steps_per_sample(chief, X, orbits, samples, tol_km, order, rate,
+                                                                (chief.r + d, chief.v + dv), BATCH_COLUMNS)
     if m < 1:
         raise ValueError(f"steps must be >= 1, got {steps}")
-    bodies = np.vstack([np.concatenate([chief.r, chief.v])[None, :], np.hstack([rd, vd])])
-    c = BATCH_COLUMNS
-    n_pad = -len(bodies) % c
-    bodies = np.vstack([bodies, np.repeat(bodies[-1:], n_pad, axis=0)])
-    n_chunks = len(bodies) // c
-    kern = batch_kernel(order, c, samples, m, n_chunks, use_jit)
-    Y = kern(bodies.ravel(), _params(chief, orbits))  # (n_chunks samples, 6 c)
-    out = Y.reshape(n_chunks, samples, c, 6).transpose(0, 2, 1, 3).reshape(n_chunks * c, samples, 6)
-    out = out[:len(X) + 1]
-    Xc, Xd = out[0], out[1:]
     N = len(X)
+    nd = BATCH_DEPUTIES
+    offs = np.hstack([d, dv])
+    offs = np.vstack([offs, np.repeat(offs[-1:], -N % nd, axis=0)])
+    n_chunks = len(offs) // nd
+    xc = np.concatenate([chief.r, chief.v])
+    x0 = np.hstack([np.tile(xc, (n_chunks, 1)), offs.reshape(n_chunks, 6 * nd)])
+    c = nd + 1
+    kern = batch_kernel(order, c, samples, m, n_chunks, use_jit, relative=True)
+    Y = kern(x0.ravel(), _params(chief, orbits)).reshape(n_chunks, samples, c, 6)  # (n_chunks samples, 6 c)
+    Xc = Y[0, :, 0, :]
+    rel = Y[:, :, 1:, :].transpose(0, 2, 1, 3).reshape(n_chunks * nd, samples, 6)[:N]
+    Xd = Xc[None, :, :] + rel
     lvlh = eci_to_lvlh_batch(np.tile(Xc, (N, 1)), Xd.reshape(N * samples, 6), chief.body, rate).reshape(N, samples, 6)
     t = np.linspace(0.0, orbits * chief.period, samples)
     return Batch(t=t, lvlh=lvlh, eci_chief=Xc, eci_deputies=Xd, method=kern.method, steps_per_sample=m)
