@@ -77,7 +77,11 @@ def emit(args, out: Terminal, problem: Problem, command: str, doc: dict, figures
     out(f"wrote {Path(args.out)}/: " + ", ".join(list(files) + ["summary.md"]))
     files["summary.md"] = summary_markdown(f"formopt {command}: {problem.name}", " ".join(["formopt", command] + args.argv_rest),
                                            problem, sections, out.text, list(figs))
-    write_outputs(args.out, files)
+    try:
+        write_outputs(args.out, files)
+    except Exception as exc:  # noqa: BLE001 - disk full, a figure that cannot be drawn: write_outputs left nothing
+        raise RunFailure(f"--out {one_line(args.out, 120)}: writing the results failed, nothing written "
+                         f"({type(exc).__name__}: {one_line(exc, 120)})") from None
 
 
 def _load(path) -> Problem:

@@ -72,7 +72,7 @@ def test_no_plots(tmp_path):
     assert sorted(p.name for p in out.iterdir()) == ["result.json", "summary.md"]
 
 
-def test_failure_while_writing_leaves_nothing(tmp_path, monkeypatch):
+def test_failure_while_writing_leaves_nothing(tmp_path, monkeypatch, capsys):
     import formopt.report.plots as plots
 
     def boom(*a, **k):
@@ -80,8 +80,9 @@ def test_failure_while_writing_leaves_nothing(tmp_path, monkeypatch):
 
     monkeypatch.setattr(plots, "errors_figure", boom)
     out = tmp_path / "never"
-    with pytest.raises(RuntimeError):
-        main(["propagate", str(P / "ginn_example1.yaml"), "--orbits", "1", "--samples", "20", "--out", str(out)])
+    assert main(["propagate", str(P / "ginn_example1.yaml"), "--orbits", "1", "--samples", "20", "--out", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "writing the results failed, nothing written (RuntimeError: disk full)" in err
     assert not out.exists()
     assert not any(tmp_path.iterdir())  # no staging folder left either
 
@@ -99,8 +100,7 @@ def test_existing_dir_keeps_old_files_on_failure(tmp_path, monkeypatch):
     out.mkdir()
     (out / "result.json").write_text("{}")
     monkeypatch.setattr(plots, "orbit_figure", lambda *a, **k: (_ for _ in ()).throw(RuntimeError("x")))
-    with pytest.raises(RuntimeError):
-        main(["propagate", str(P / "ginn_example1.yaml"), "--orbits", "1", "--samples", "20", "--out", str(out)])
+    assert main(["propagate", str(P / "ginn_example1.yaml"), "--orbits", "1", "--samples", "20", "--out", str(out)]) == 1
     assert [p.name for p in out.iterdir()] == ["result.json"] and (out / "result.json").read_text() == "{}"
 
 
