@@ -18,7 +18,7 @@ from typing import Optional
 import numpy as np
 
 from . import __version__
-from .constants import ConfigError, shipped_dir
+from .constants import MAX_WORKERS, ConfigError, shipped_dir
 from .io import check_out_dir, one_line, to_json, write_outputs
 from .metrics import periodic_reference
 from .models import MODEL_NAMES
@@ -30,7 +30,6 @@ from .verify import trajectory_metrics
 
 EXIT_OK, EXIT_FAIL, EXIT_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 MAX_VALIDATE_LINES = 20  # formopt validate prints at most this many errors (then a count of the rest)
-MAX_WORKERS = 256
 
 
 class RunFailure(RuntimeError):

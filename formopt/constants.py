@@ -133,6 +133,7 @@ MAX_STEPS_PER_ORBIT = 5000        # design.steps_per_orbit
 MAX_NLP_STEPS = 20_000            # design.horizon_orbits x steps_per_orbit (NLP size: memory)
 MAX_IMPULSES = 200                # design.impulses.count
 MAX_SWEEP_CASES = 1_000_000       # grid cases x (Monte Carlo n or 1) of one sweep file
+MAX_WORKERS = 256                 # formopt sweep --workers
 MAX_MESSAGE_CHARS = 300           # an error message is cut to this many characters (one line)
 
 LIMITS = {
@@ -149,4 +150,5 @@ LIMITS = {
     "MAX_NLP_STEPS": (MAX_NLP_STEPS, "design.horizon_orbits x steps per orbit (NLP size)"),
     "MAX_IMPULSES": (MAX_IMPULSES, "design.impulses.count"),
     "MAX_SWEEP_CASES": (MAX_SWEEP_CASES, "cases of one sweep file (grid cases x Monte Carlo n)"),
+    "MAX_WORKERS": (MAX_WORKERS, "formopt sweep --workers"),
 }

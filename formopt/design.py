@@ -243,11 +243,17 @@ def parse_design(raw: Any, problem: Optional[Problem] = None) -> DesignSpec:
     if not isinstance(spec.solver, str):
         c.add(f"{P}.solver", f"expected a solver config name, got {short(spec.solver)}")
         spec.solver = DEFAULT_SOLVER
+    elif len(spec.solver) > 255 or "\0" in spec.solver or not spec.solver.strip():
+        c.add(f"{P}.solver", f"expected a solver config name, got {short(spec.solver)}")
+        spec.solver = DEFAULT_SOLVER
     else:
         try:
+            _precheck_solver_file(spec.solver)
             load_solver_config(spec.solver)
         except ConfigError as exc:
             c.errors.append(str(exc))
+        except (OSError, UnicodeError, ValueError) as exc:  # formopt.nlp.ipopt reads the file itself
+            c.add(f"{P}.solver", f"cannot read the solver config ({type(exc).__name__})")
     spec.steps_per_orbit = c.integer(raw, "steps_per_orbit", P, lo=8, hi=MAX_STEPS_PER_ORBIT)
     spec.length_km = c.number(raw, "length_km", P, lo=0.0, lo_open=True)
     spec.transcription = c.choice(raw, "transcription", P, ("single", "multiple"), "single")
@@ -280,6 +286,20 @@ def parse_design(raw: Any, problem: Optional[Problem] = None) -> DesignSpec:
     if c.errors:
         raise ProblemError(c.errors)
     return spec
+
+
+def _precheck_solver_file(name: str) -> None:
+    """A solver config given as a path goes through the bounded reader first (size, binary, UTF-8,
+    depth, aliases, duplicate keys) before formopt.nlp.ipopt parses it."""
+    from pathlib import Path
+
+    from .io import load_yaml
+
+    path = Path(name)
+    if path.suffix and path.exists():
+        if not path.is_file():
+            raise ConfigError(f"design.solver: {short(name)} is not a regular file")
+        load_yaml(path, "solver config")
 
 
 def _parse_shooting(c: _C, raw, spec: DesignSpec, keplerian: bool) -> None:

@@ -465,3 +465,29 @@ def test_max_sweep_cases_constant_is_the_spec_limit():
     from formopt.sweep import spec
 
     assert spec.MAX_CASES == MAX_SWEEP_CASES
+
+
+def test_truth_verification_failure_in_solve_is_reported(capfd, tmp_path, monkeypatch):
+    """An integrator error while flying the design in truth: the check fails with the reason, numbers
+    null, one line, exit code 1 (never raised)."""
+    import formopt.design as design
+
+    def boom(*a, **k):
+        raise RuntimeError('CVode returned "CV_CONV_FAILURE". At t = 0.5')
+    monkeypatch.setattr(design, "verify_in_truth", boom)
+    p = write(tmp_path, "p.yaml", BASE)
+    out = tmp_path / "out"
+    err = check(capfd, ["solve", p, "--out", out, "--no-plots"], 1, field="truth check (shooting): integration failed")
+    assert "CV_CONV_FAILURE" in err
+    doc = json.loads((out / "result.json").read_text())
+    t = doc["deputies"][0]["truth"]
+    assert doc["status"] == "failed" and t["passed"] is False and t["failed"] is True
+    assert t["along_track_drift_m_per_orbit"] is None and t["requirement_residual"] is None
+
+
+@pytest.mark.parametrize("solver", ["/dev/zero", "SOLVER_BIN.yaml", "x" * 300])
+def test_solver_config_read_bounded(capfd, tmp_path, solver):
+    if solver == "SOLVER_BIN.yaml":
+        solver = str(write(tmp_path, "solver_bin.yaml", bytes(range(256))))
+    p = write(tmp_path, "p.yaml", variant(_set("design.solver", solver)))
+    check(capfd, ["validate", p], 2, max_lines=21, field="solver")
