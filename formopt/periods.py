@@ -151,7 +151,7 @@ def fly_chief(chief: Chief, t_end: float, n_out: int) -> tuple[np.ndarray, np.nd
 
 
 def perigee_passages(chief: Chief, orbits: float = ANOMALISTIC_INTERVALS + 1.05,
-                     samples_per_orbit: int = SAMPLES_PER_ORBIT, tol_s: float = 1e-7) -> np.ndarray:
+                     samples_per_orbit: int = SAMPLES_PER_ORBIT, tol_s: float = 1e-6) -> np.ndarray:
     """Times (s from the epoch) of the chief's perigee passages in two-body + J2 within
     ``orbits`` osculating periods: where r.v goes from < 0 to >= 0 between samples, refined by
     Newton's method on r.v from the bracketing sample (module docstring); an epoch at perigee
