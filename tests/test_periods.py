@@ -124,31 +124,26 @@ def test_heo_perigee_epoch_drift_is_perigee_to_perigee():
     chief = problem.chief
     x0 = np.array(HEO_PERIGEE_DESIGN)
     truth = get_model("truth", rate=problem.frame_rate)
-    # independent: passages by DOP853 (intervals constant to 1 ms), y sampled exactly there and
-    # on a 400-sample grid inside each perigee-to-perigee window
+    # independent: passages by DOP853 (the epoch is one, t = 0), y sampled exactly there and on
+    # 400 samples inside each perigee-to-perigee window: the uniform grid t = j Tp / 400
     tp4 = _dop853_passages(chief, 4.05)
     Tp = (tp4[-1] - tp4[0]) / (len(tp4) - 1)
-    tp = tp4[0] + Tp * np.arange(31)
-    # the intervals shorten by 0.04 ms per orbit: one Newton step on r.v of the truth chief
-    c = propagate(truth, chief, x0, t_s=np.concatenate([[0.0], tp[tp > 0]])).eci_chief[-len(tp[tp > 0]):]
-    gc = np.einsum("ij,ij->i", c[:, :3], c[:, 3:])
-    gd = np.array([v @ v + r @ gravity_accel(r, chief.body) for r, v in zip(c[:, :3], c[:, 3:])])
-    tp[tp > 0] -= gc / gd
-    grid = np.unique(np.concatenate([np.linspace(tp[k], tp[k + 1], 401) for k in range(30)]))
-    ref = propagate(truth, chief, x0, t_s=np.concatenate([[0.0], grid[grid > 0]]))
-    g = np.einsum("ij,ij->i", ref.eci_chief[:, :3], ref.eci_chief[:, 3:])
-    at = np.searchsorted(ref.t, tp - 1e-6)
-    # the truth chief is at perigee there: |r.v| / (d r.v / dt) is the timing error (cvodes on
-    # this grid vs the one above: up to 0.8 ms after 30 orbits), and y is off by |vy| times it
+    assert tp4[0] == 0.0
+    ref = propagate(truth, chief, x0, t_s=Tp * np.arange(30 * 400 + 1) / 400)
+    at = np.arange(0, 30 * 400 + 1, 400)
+    tp = ref.t[at]
+    # the truth chief is at perigee there: |r.v| / (d r.v / dt) is the timing error (the intervals
+    # shorten by 0.04 ms per orbit: 1.2 ms after 30 orbits), and y is off by |vy| times it
+    g = np.einsum("ij,ij->i", ref.eci_chief[at, :3], ref.eci_chief[at, 3:])
     Xc = ref.eci_chief[at]
     gdot = np.array([v @ v + r @ gravity_accel(r, chief.body) for r, v in zip(Xc[:, :3], Xc[:, 3:])])
-    dt_err = np.abs(g[at]) / gdot
-    assert np.max(dt_err) < 2e-3 and np.max(np.abs(ref.lvlh[at, 4]) * dt_err) < 1e-7   # measured 8e-4 s, < 1e-8 km
+    dt_err = np.abs(g) / gdot
+    assert np.max(dt_err) < 2e-3 and np.max(np.abs(ref.lvlh[at, 4]) * dt_err) < 1e-7
     y = ref.lvlh[:, 1]
     means = [_trapz(y[at[k] : at[k + 1] + 1], ref.t[at[k] : at[k + 1] + 1]) / (tp[k + 1] - tp[k]) for k in range(30)]
     slope_mean = np.polyfit(np.arange(30), means, 1)[0] * 1e3
     slope_at = np.polyfit(np.arange(31), y[at], 1)[0] * 1e3
-    assert slope_mean == pytest.approx(-0.531, abs=0.002)       # docs/missions.md: -0.51
+    assert slope_mean == pytest.approx(-0.531, abs=0.002)       # docs/missions.md: -0.51; fastprop -0.5313, cvodes -0.5310
     assert slope_at == pytest.approx(620.56, abs=0.05)          # the phase slip, seen at the fast perigee
 
     # formopt today: the uniform grid of osculating periods (unaligned with the orbit unit)
@@ -156,7 +151,7 @@ def test_heo_perigee_epoch_drift_is_perigee_to_perigee():
     m = trajectory_metrics(tr, chief)
     assert m["orbit_definition"] == DEF_ANOMALISTIC and m["orbit_period_s"] == anomalistic_period(chief)
     assert m["whole_orbits"] == 30
-    assert m["along_track_drift_m_per_orbit"] == pytest.approx(slope_mean, abs=0.002)   # measured 2e-4 apart
+    assert m["along_track_drift_m_per_orbit"] == pytest.approx(slope_mean, abs=0.002)   # measured 0.9e-3 apart
     assert m["along_track_drift_m_per_orbit_at_periods"] == pytest.approx(slope_at, abs=2.0)  # Hermite, 100 samples/orbit: 1.3
     assert m["integration_error_km"] is None or m["integration_error_km"] >= 0.0
     # the same metrics on a grid aligned with the orbit unit (what propagate gives once its span
