@@ -19,9 +19,14 @@ the per-orbit means show a pseudo-drift. So:
   n_bar = n [1 + 3/4 J2 (Re/p)^2 sqrt(1 - e^2) (3 cos^2 i - 1)] (Brouwer 1959; e.g. Vallado,
   Fundamentals of Astrodynamics, Eq. 9-41; not in the seeds), with the osculating elements at
   the epoch standing in for the mean ones. It differs from the truth passages by the J2
-  short-period terms of the epoch's osculating elements (measured in tests/test_periods.py:
-  heo_pair 0.08 s too long from an apogee epoch, 396.7 s too long from a perigee epoch;
-  e = 0.01 LEO chiefs ~1 s).
+  short-period terms of the epoch's osculating elements (measured in tests/test_periods.py,
+  secular minus truth: heo_pair -9.33 s from an apogee epoch, +387.15 s from a perigee epoch,
+  +13.27 s at f = 90 deg, i.e. up to 4.5e-3 of the period; a LEO chief with e = 0.05, +1.44 s
+  from perigee, -0.98 s at f = 90 deg).
+
+Cost (2-core VM, shared): heo_pair 40-60 ms per chief (the 4-orbit cvodes run 26-35 ms, 8-10
+Newton steps of 0.6-0.9 ms), a LEO e = 0.01 chief 12 ms, plus 16 ms once per process to build
+the two integrators; cached calls 30 us.
 - :func:`orbit_period` (chief, has_j2): the unit of "one orbit" for spans and every per-orbit
   metric: the anomalistic period when the model has J2 (and the body's J2 is not zero) and the
   chief's osculating eccentricity is at least ``PERIGEE_E_MIN``; else the osculating Keplerian
