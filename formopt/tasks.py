@@ -17,6 +17,7 @@ import os
 import re
 import sys
 import tempfile
+import threading
 from typing import Callable, Optional
 
 import numpy as np
@@ -62,19 +63,32 @@ class IntegrationFailure(RuntimeError):
                 "failed_at_t_s": self.t_s, "failed_at_orbit": self.orbit, "reason": self.reason}
 
 
+_CAPTURE = threading.Lock()
+
+
 @contextlib.contextmanager
 def native_stderr(sink: list):
     """Collect what C libraries (cvodes, Ipopt) write to file descriptor 2 while the block runs
     (appended to ``sink`` as one string) instead of letting it reach the user's terminal."""
-    try:
-        sys.stderr.flush()
-    except (OSError, ValueError):
-        pass
-    try:
-        saved = os.dup(2)
-    except OSError:  # pragma: no cover - no fd 2
+    if not _CAPTURE.acquire(blocking=False):  # another thread (or an outer block) is capturing already
         yield
         return
+    try:
+        try:
+            sys.stderr.flush()
+        except (OSError, ValueError):
+            pass
+        try:
+            saved = os.dup(2)
+        except OSError:  # pragma: no cover - no fd 2
+            yield
+            return
+        yield from _capture_into(saved, sink)
+    finally:
+        _CAPTURE.release()
+
+
+def _capture_into(saved: int, sink: list):
     py_err, buf = sys.stderr, io.StringIO()
     with tempfile.TemporaryFile() as tmp:
         os.dup2(tmp.fileno(), 2)
