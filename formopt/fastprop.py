@@ -38,8 +38,7 @@ come from the multistep loop, and sample 0 is the initial state exactly.
 Relative form (the kernels of :func:`propagate_truth`, ``relative=True``): the deputy is
 integrated as its ECI offset d = r_d - r_c from the chief, d'' = g(r_c + d) - g(r_c), the
 two-body part of that difference in Encke's cancellation-free form (:func:`twobody_difference`),
-and the sums D += h^2 (...), R += D are compensated (Kahan); D_0 comes from the start formula,
-not from differencing two back values. Measured against an 80-bit reference (e = 0.7, 10 orbits,
+and D_0 comes from the start formula, not from differencing two back values. Measured against an 80-bit reference (e = 0.7, 10 orbits,
 notes/propagation_accuracy.md): the absolute form has a round-off floor of 0.24-0.6 mm that
 grows with the step count; the relative form 1e-5 .. 1e-4 mm.
 
@@ -86,6 +85,7 @@ scipy DOP853, at 0.00075 mm; Monte Carlo 19 000-32 000 cases/s, ~100x a Python l
 """
 from __future__ import annotations
 
+import functools
 import math
 import threading
 from collections.abc import Sequence
@@ -105,7 +105,7 @@ DEFAULT_TOL_KM = 1e-6   # target max relative-position error (km): 1 mm
 ORDERS = (8, 10, 12)
 START_SWEEPS = 4
 UNROLL_BUDGET = 10  # steps x columns unrolled per loop iteration of the generated code
-BATCH_DEPUTIES = 3  # deputy offsets integrated beside the chief in one Monte Carlo kernel call
+BATCH_DEPUTIES = 4  # deputy offsets integrated beside the chief in one Monte Carlo kernel call
 BATCH_COLUMNS = BATCH_DEPUTIES + 1
 
 _FUNCTIONS: dict = {}
@@ -187,13 +187,32 @@ def _forces(R, p, cols: int, relative: bool = False):
     g(r_c + d) - g(r_c) (the relative form of Ginn Eq. 3.27-3.28: d'' = g(r_d) - g(r_c))."""
     if not relative:
         return ca.vertcat(*[gravity(R[3 * j:3 * j + 3], p[0], p[1], p[2]) for j in range(cols)])
-    rc = R[0:3]
-    gc = gravity(rc, p[0], p[1], p[2])
-    jc = j2_part(rc, p[0], p[1], p[2])
-    out = [gc]
+    mu, re, j2 = p[0], p[1], p[2]
+    x, y, z = R[0], R[1], R[2]
+    ir2 = 1.0 / (x * x + y * y + z * z)
+    m3 = mu * ir2 * ca.sqrt(ir2)
+    k = 1.5 * j2 * re * re * ir2
+    z2 = 5.0 * z * z * ir2
+    jxy, jz = m3 * k * (1.0 - z2), m3 * k * (3.0 - z2)   # the chief's J2 term: -(jxy x, jxy y, jz z)
+    out = [ca.vertcat(-(m3 + jxy) * x, -(m3 + jxy) * y, -(m3 + jz) * z)]
     for j in range(1, cols):
-        d = R[3 * j:3 * j + 3]
-        out.append(twobody_difference(rc, d, p[0]) + (j2_part(rc + d, p[0], p[1], p[2]) - jc))
+        dx, dy, dz = R[3 * j], R[3 * j + 1], R[3 * j + 2]
+        xd, yd, zd = x + dx, y + dy, z + dz
+        # Encke (twobody_difference) with the chief's 1/|r_c|^2 reused: one sqrt, one division
+        q = (dx * (x + xd) + dy * (y + yd) + dz * (z + zd)) * ir2
+        sq = ca.sqrt(1.0 + q)
+        s3 = (1.0 + q) * sq
+        inv = 1.0 / (s3 * (s3 + 1.0))
+        F = q * (3.0 + q * (3.0 + q)) * inv
+        is3 = inv * (s3 + 1.0)                      # (1 + q)^(-3/2) = |r_c|^3 / |r_d|^3
+        ir2d = ir2 * is3 * sq                       # 1 / |r_d|^2
+        kd = 1.5 * j2 * re * re * ir2d
+        z2d = 5.0 * zd * zd * ir2d
+        m3d = m3 * is3
+        jxyd, jzd = m3d * kd * (1.0 - z2d), m3d * kd * (3.0 - z2d)
+        out.append(ca.vertcat(-m3 * (dx - F * xd) - (jxyd * xd - jxy * x),
+                              -m3 * (dy - F * yd) - (jxyd * yd - jxy * y),
+                              -m3 * (dz - F * zd) - (jzd * zd - jz * z)))
     return ca.vertcat(*out)
 
 
@@ -239,20 +258,16 @@ def _join_rv(r, v, cols: int):
 
 # --------------------------------------------------------------------------- scheme pieces
 def state_size(cols: int, k: int, relative: bool = False) -> int:
-    """Length of the multistep state: [R, D, A_0 .. A_{k-1}], plus the compensation terms
-    [cR, cD] of the summed form in the relative (compensated) kernels."""
-    return 3 * cols * (k + 2 + (2 if relative else 0))
+    """Length of the multistep state [R, D, A_0 .. A_{k-1}] (the same in both forms)."""
+    return 3 * cols * (k + 2)
 
 
 def _sc_step_expr(s, p, cols: int, k: int, relative: bool = False):
     """One PECE step on the state s = [R, D, A_0 .. A_{k-1}] (A = h^2 a), p = [h^2 mu, re, j2].
 
-    ``relative``: the deputy columns hold offsets from the chief (column 0), see :func:`_forces`,
-    and the sums D += h^2 (...), R += D are compensated (Kahan: the state also carries their
-    rounding errors cR, cD; p[3] = 1 is an opaque one that keeps CasADi from simplifying
-    (t - R) - y to 0). Measured without it: the chief's along-track round-off (eps |r| N^1.5)
-    shifts the pair's phase, 1.6 mm of relative error over 10 orbits at e = 0.7 with
-    18 400 steps per orbit."""
+    ``relative``: the deputy columns hold offsets from the chief (column 0), see :func:`_forces`.
+    (Kahan-compensated sums D += h^2 (...), R += D were tried on top of the relative form:
+    errors unchanged to 3 digits at e = 0.7 over 10 and 100 orbits, so they are not used.)"""
     S = [float(c) for c in stormer_weights(k)]
     C = [float(c) for c in cowell_weights(k + 1)]
     n3 = 3 * cols
@@ -261,19 +276,9 @@ def _sc_step_expr(s, p, cols: int, k: int, relative: bool = False):
     # oldest terms first, the newest acceleration last: it is the one the previous step just made
     Dp = (D + _tree_sum([S[i] * A[i] for i in range(k - 1, 0, -1)])) + S[0] * A[0]
     Ap = _forces(R + Dp, p, cols, relative)
-    if not relative:
-        Dc = (D + _tree_sum([C[i + 1] * A[i] for i in range(k - 1, -1, -1)])) + C[0] * Ap
-        Rc = R + Dc
-        return ca.vertcat(Rc, Dc, _forces(Rc, p, cols, relative), *A[:k - 1])
-    one = p[3]
-    cR, cD = s[(2 + k) * n3:(3 + k) * n3], s[(3 + k) * n3:(4 + k) * n3]
-    y = (_tree_sum([C[i + 1] * A[i] for i in range(k - 1, -1, -1)]) + C[0] * Ap) - cD
-    Dc = D + y
-    cD1 = (Dc * one - D) - y
-    y2 = Dc - (cR + cD1)  # the rounded D plus its own lost low part
-    Rc = R + y2
-    cR1 = (Rc * one - R) - y2
-    return ca.vertcat(Rc, Dc, _forces(Rc, p, cols, relative), *A[:k - 1], cR1, cD1)
+    Dc = (D + _tree_sum([C[i + 1] * A[i] for i in range(k - 1, -1, -1)])) + C[0] * Ap
+    Rc = R + Dc
+    return ca.vertcat(Rc, Dc, _forces(Rc, p, cols, relative), *A[:k - 1])
 
 
 def _sc_output_expr(s, h, cols: int, k: int):
@@ -289,7 +294,7 @@ def _block(cols: int, k: int, samples_per_block: int, steps_per_sample: int, rel
     """SX Function (s, p, h) -> (s', Y): ``samples_per_block`` samples of ``steps_per_sample``
     unrolled steps each, Y (6 cols x samples_per_block) the samples."""
     s0 = ca.SX.sym("s", state_size(cols, k, relative))
-    p = ca.SX.sym("p", 4 if relative else 3)
+    p = ca.SX.sym("p", 3)
     h = ca.SX.sym("h")
     s, ys = s0, []
     for _ in range(samples_per_block):
@@ -303,7 +308,7 @@ def _block(cols: int, k: int, samples_per_block: int, steps_per_sample: int, rel
 def _steps_block(cols: int, k: int, steps: int, relative: bool = False) -> ca.Function:
     """SX Function (s, p) -> s' of ``steps`` unrolled steps (no output)."""
     s0 = ca.SX.sym("s", state_size(cols, k, relative))
-    p = ca.SX.sym("p", 4 if relative else 3)
+    p = ca.SX.sym("p", 3)
     s = s0
     for _ in range(steps):
         s = _sc_step_expr(s, p, cols, k, relative)
@@ -374,7 +379,7 @@ def _largest_divisor(n: int, cap: int) -> int:
 
 def _to_relative(s, cols: int, k: int, d0, dv0, h):
     """The absolute multistep state s = [R, D, A_0..A_{k-1}] with the deputy columns made
-    offsets from column 0 (the chief), plus zero compensation terms. The offsets' position is
+    offsets from column 0 (the chief). The offsets' position is
     d0 exactly and their D = h dv0 - sum_i W_1i (A_d - A_c)_i (the start formula applied to the
     offsets, so no eps |r| enters from differencing absolute values)."""
     n3 = 3 * cols
@@ -384,7 +389,7 @@ def _to_relative(s, cols: int, k: int, d0, dv0, h):
     dD = h * dv0 - _tree_sum([W1[i] * dA[i] for i in range(k)])
     parts = [ca.vertcat(blocks[0][0:3], d0), ca.vertcat(blocks[1][0:3], dD)]
     parts += [ca.vertcat(blocks[2 + i][0:3], dA[i]) for i in range(k)]
-    return ca.vertcat(*parts, ca.MX.zeros(2 * n3))
+    return ca.vertcat(*parts)
 
 
 def build(order: int, cols: int, samples: int, steps_per_sample: int, relative: bool = False) -> ca.Function:
@@ -394,9 +399,9 @@ def build(order: int, cols: int, samples: int, steps_per_sample: int, relative: 
     the states at the uniform samples t_j = j span / (samples - 1), column 0 = x0.
     ``relative``: body 0 is the chief in ECI, the others are given, integrated and returned as
     offsets [r_d - r_c, v_d - v_c] (the sums R + D then carry km-sized numbers, not 7000 km
-    ones: the relative state keeps ~1e-16 of the separation instead of ~1e-16 of the orbit
-    radius per step; measured: 1.6 mm of round-off over 10 orbits at e = 0.7, 18 400 steps per
-    orbit, in the absolute form).
+    ones, and the offset force has no cancellation, :func:`_forces`; measured over 10 orbits
+    at e = 0.7 against the 80-bit reference, 4600-18 400 steps per orbit: round-off floor
+    0.24-0.6 mm in the absolute form, 1e-5 .. 1e-4 mm in this one).
     """
     if order not in ORDERS:
         raise ValueError(f"order must be one of {ORDERS}, got {order}")
@@ -415,7 +420,6 @@ def build(order: int, cols: int, samples: int, steps_per_sample: int, relative: 
         s0, ps = _start_state(xa, pp[:3], h, cols, k)
         s0 = _to_relative(s0, cols, k, ca.vertcat(*[x0[6 * j:6 * j + 3] for j in range(1, cols)]),
                           ca.vertcat(*[x0[6 * j + 3:6 * j + 6] for j in range(1, cols)]), h)
-        ps = ca.vertcat(ps, 1.0)
     else:
         s0, ps = _start_state(x0, pp[:3], h, cols, k)
     budget = max(1, UNROLL_BUDGET // cols)
@@ -686,6 +690,7 @@ def richardson_error_km(fine: np.ndarray, coarse: np.ndarray, order: int = EST_O
     return float(np.max(np.linalg.norm(fine[:, :3] - coarse[:, :3], axis=1))) / (2.0 ** order - 1.0)
 
 
+@functools.lru_cache(maxsize=1024)
 def coarse_grid(samples: int, m: int, orbits: float) -> tuple[int, int] | None:
     """(G, mc): G coarse sample intervals (G divides samples - 1) of mc steps each, with
     G mc = (samples - 1) m / 2 (twice the fine step); the largest G up to
@@ -728,8 +733,10 @@ def _run_relative(chief: Chief, X0: np.ndarray, orbits: float, samples: int, m: 
     return kern(X0, _params(chief, orbits)), kern.method
 
 
-def _lvlh(chief: Chief, X: np.ndarray, rate: str) -> np.ndarray:
-    return eci_to_lvlh_batch(X[:, :6], X[:, :6] + X[:, 6:], chief.body, rate)
+def _lvlh(chief: Chief, X: np.ndarray, rate: str, Xd: np.ndarray | None = None) -> np.ndarray:
+    """LVLH relative states from a relative kernel's output X = [chief, offset] (Xd = the
+    deputy's ECI state, chief + offset, when already formed)."""
+    return eci_to_lvlh_batch(X[:, :6], X[:, :6] + X[:, 6:] if Xd is None else Xd, chief.body, rate)
 
 
 def estimate_error(chief: Chief, X0: np.ndarray, orbits: float, samples: int, m: int, fine_lvlh: np.ndarray,
@@ -763,7 +770,7 @@ def propagate_truth(chief: Chief, x0_lvlh, orbits: float = 5.0, samples: int = 1
     ``steps``: steps per sample interval, overriding the target; ``use_jit``: False forces the
     uncompiled Function.
 
-    The deputy is integrated as an offset from the chief with compensated sums (the "relative"
+    The deputy is integrated as an offset from the chief (the "relative"
     kernels of :func:`build`). ``error_control`` (default): the step count starts from
     :func:`steps_per_sample` (or the count this chief / span class needed before) and is raised
     until :func:`estimate_error` <= TARGET_FRACTION * tol_km (at most MAX_REFINE times); the
@@ -795,7 +802,8 @@ def propagate_truth(chief: Chief, x0_lvlh, orbits: float = 5.0, samples: int = 1
     err = None
     for it in range(MAX_REFINE + 1):
         X, method = _run_relative(chief, X0, orbits, samples, m, order, use_jit)
-        lvlh = _lvlh(chief, X, rate)
+        Xd = X[:, :6] + X[:, 6:]
+        lvlh = _lvlh(chief, X, rate, Xd)
         if not error_control or coarse_grid(samples, m, orbits) is None:
             break  # (explicit steps with an odd total: no exact step doubling, err stays None)
         err = estimate_error(chief, X0, orbits, samples, m, lvlh, rate, order, use_jit)
@@ -810,7 +818,8 @@ def propagate_truth(chief: Chief, x0_lvlh, orbits: float = 5.0, samples: int = 1
         _STEP_CACHE[key] = m
     period = _chief_frame(chief, rate)[5]
     t = np.linspace(0.0, orbits * period, samples)
-    state = np.hstack([X[:, :6], X[:, :6] + X[:, 6:]])
+    X[:, 6:] = Xd
+    state = X
     return Trajectory(model="truth", t=t, lvlh=lvlh, state=state, period=period, frame_rate=rate,
                       method=method, eci_chief=state[:, :6], eci_deputy=state[:, 6:], integration_error_km=err,
                       steps_per_orbit=(samples - 1) * m / orbits)

@@ -14,9 +14,11 @@ where cvodes at 1e-13 was off by up to metres. Explicit non-uniform sample times
 control ``u`` fall back to cvodes (below), with its own estimate.
 
 Other models, and ``method="integrate"`` (alias ``"cvodes"``): CasADi's cvodes (Adams,
-rtol = atol = 1e-13 by default) on the model's own ``rhs`` Function; the error estimate is the
-difference from a second run at 10x the tolerances (an over-estimate for a tolerance-
-proportional error; ``estimate_error=False`` skips it, then ``integration_error_km`` is None).
+rtol = atol = 1e-13 by default) on the model's own ``rhs`` Function; the error estimate
+(:func:`_cvodes_error`) is, for the truth model, the distance to the fast propagator plus its
+estimate, else the difference from a second run at 10x the tolerances (not a bound: it
+under-estimated cvodes' truth error at e = 0.7 by up to 2.4x); ``estimate_error=False`` skips
+it, then ``integration_error_km`` is None.
 Each integrator is built once per (model, number of samples, tolerances) and cached: the span
 enters as a parameter through the time scaling s = s0 + S tau, tau in [0, 1], so the same
 integrator serves every span, chief and deputy. Closed-form solutions (HCW STM,
@@ -155,6 +157,25 @@ def times_grid(model: Model, chief: Chief, t_s) -> tuple[np.ndarray, np.ndarray 
     return t, np.array([f_from_M(M0 + chief.n * tk, el.e) for tk in t])
 
 
+def _cvodes_error(model: Model, chief: Chief, x0, X0, s, t, n, u, lvlh, rtol, atol, tol_km) -> float:
+    """Estimated max relative-position error (km) of a cvodes run.
+
+    Truth model, no control, uniform samples: |cvodes - fastprop| + fastprop's own estimate (an
+    independent propagator 10^3-10^5 times more accurate here; measured: the 10x-looser-run
+    difference below under-estimates cvodes' error at e = 0.7 by up to 2.4x,
+    notes/propagation_accuracy.md). Otherwise: the difference from a second run at
+    CVODES_CHECK_FACTOR times the tolerances."""
+    if model.name == "truth" and u is None and _uniform(t):
+        from . import fastprop
+
+        ref = fastprop.propagate_truth(chief, x0, float(t[-1] / chief.period), len(t),
+                                       rate=model.extra.get("rate", "exact"), tol_km=tol_km)
+        return float(np.max(np.linalg.norm(ref.lvlh[:, :3] - lvlh[:, :3], axis=1))) + ref.integration_error_km
+    k = CVODES_CHECK_FACTOR
+    Xl = integrate(model, chief, X0, s[0], s[-1], n, u, rtol * k, atol * k)
+    return float(np.max(np.linalg.norm(model.to_lvlh(chief, s, Xl)[:, :3] - lvlh[:, :3], axis=1)))
+
+
 def _uniform(t: np.ndarray) -> bool:
     """True when t is (to 1e-12 of the span) the uniform grid linspace(0, t[-1], len(t))."""
     return bool(np.max(np.abs(t - np.linspace(0.0, t[-1], len(t)))) <= 1e-12 * t[-1])
@@ -231,9 +252,7 @@ def propagate(model: Model, chief: Chief, x0_lvlh, orbits: float = 1.0, samples_
         lvlh = model.to_lvlh(chief, s, X)
         used = "cvodes"
         if estimate_error:
-            k = CVODES_CHECK_FACTOR
-            Xl = integrate(model, chief, X0, s[0], s[-1], n, u, rtol * k, atol * k)
-            err = float(np.max(np.linalg.norm(model.to_lvlh(chief, s, Xl)[:, :3] - lvlh[:, :3], axis=1)))
+            err = _cvodes_error(model, chief, x0, X0, s, t, n, u, lvlh, rtol, atol, tol_km)
     eci_c = eci_d = None
     if model.eci is not None and used == "cvodes":
         eci_c, eci_d = model.eci(chief, s, X)

@@ -112,10 +112,17 @@ def test_leo_pair_thirty_days(ginn):
 
 
 def test_cvodes_estimate_bounds_its_error(ginn):
-    """method="integrate" (cvodes, tol 1e-13) reports the difference from a 10x looser run:
-    above its measured error, so a caller who picks cvodes is told how (in)accurate it is."""
+    """method="integrate" (cvodes, tol 1e-13) reports |cvodes - fastprop| + fastprop's estimate:
+    by the triangle inequality at least its true error, and close to it (fastprop is ~1e4 times
+    more accurate here), so a caller who picks cvodes is told how (in)accurate it is."""
     tr = propagate(get_model("truth"), ginn.chief, ginn.deputies[0].lvlh, 5, 200, method="integrate")
     ref = reference_lvlh(ginn.chief, ginn.deputies[0].lvlh, tr.t)
     err = float(np.max(np.linalg.norm(tr.lvlh[:, :3] - ref[:, :3], axis=1)))
-    assert tr.method == "cvodes"
-    assert err <= tr.integration_error_km <= 100.0 * err
+    assert tr.method == "cvodes" and err > 0.05 * MM  # cvodes at 1e-13: ~0.15 mm here
+    assert err <= tr.integration_error_km <= 1.1 * err
+
+
+def test_cvodes_looser_run_estimate_other_models(ginn):
+    """Models without a fast propagator: the estimate is the difference from a 10x looser run."""
+    tr = propagate(get_model("nonlinear"), ginn.chief, ginn.deputies[0].lvlh, 1, 100)
+    assert tr.method == "cvodes" and 0.0 < tr.integration_error_km < 1 * MM
