@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from formopt.constants import earth
-from formopt.corrections import DERIVED_FOR, apply
+from formopt.corrections import DERIVED_FOR, apply, predicted_drift_m_per_orbit
 from formopt.corrections.hcw import HCWGeometry, hcw_ics
 from formopt.corrections.th import th_drift_per_orbit
 from formopt.corrections.vaddi import vaddi_predicted_drift
@@ -60,12 +60,13 @@ def test_hcw_in_hcw(g):
 
 
 def _vaddi_predicted(c, ch, x):
-    """hcw2 figures over ORBITS: from the predicted dict if `_vaddi` sets them (rates at t = 0 plus the
-    acceleration's a N / 2 per orbit), else from vaddi_predicted_drift(..., orbits=ORBITS)."""
-    if "hcw2_drift_before_m_per_orbit" in c.predicted:
-        grow = 0.5 * ORBITS * c.predicted["hcw2_drift_acceleration_m_per_orbit2"]
-        return c.predicted["hcw2_drift_before_m_per_orbit"] + grow, c.predicted["hcw2_drift_after_m_per_orbit"] + grow
+    """hcw2 figures over ORBITS: the predicted dict's rates at t = 0 plus the acceleration's a N / 2 per
+    orbit, the same as predicted_drift_m_per_orbit and as vaddi_predicted_drift(..., orbits=ORBITS)."""
+    grow = 0.5 * ORBITS * c.predicted["hcw2_drift_acceleration_m_per_orbit2"]
+    after = c.predicted["hcw2_drift_after_m_per_orbit"] + grow
+    assert predicted_drift_m_per_orbit(c, ORBITS) == pytest.approx(after, rel=1e-12, abs=1e-12)
     p = vaddi_predicted_drift(x, ch.n, ch.body.mu, ch.a, orbits=ORBITS)
+    assert 1e3 * p["after_km_per_orbit"] == pytest.approx(after, rel=1e-12, abs=1e-12)
     return 1e3 * p["before_km_per_orbit"], 1e3 * p["after_km_per_orbit"]
 
 
@@ -131,12 +132,15 @@ def test_th_and_energy_in_their_models(method, e, f):
             # trapezoid rule on the f-uniform TH grid: relative error 6.3e-4 at e = 0.7 with 100 samples
             # per orbit (4e-5 with 400: O(samples^-2), measured), so 1.5e-3 relative + 1 micron/orbit
             el = ch.elements
-            p0 = c.predicted.get("th_drift_before_m_per_orbit", 1e3 * th_drift_per_orbit(x, el.f, e, ch.n))
-            p1 = c.predicted.get("th_drift_after_m_per_orbit", 1e3 * th_drift_per_orbit(c.after, el.f, e, ch.n))
+            p0, p1 = c.predicted["th_drift_before_m_per_orbit"], c.predicted["th_drift_after_m_per_orbit"]
+            assert p0 == pytest.approx(1e3 * th_drift_per_orbit(x, el.f, e, ch.n), rel=1e-12)
+            assert predicted_drift_m_per_orbit(c, ORBITS) == p1
             assert p0 == pytest.approx(d0, rel=1.5e-3, abs=1e-6)
             assert p1 == pytest.approx(d1, abs=1e-5)  # 0 against cvodes round-off (<= 1e-6 m/orbit measured)
         else:
-            assert not [k for k in c.predicted if "drift" in k]  # energy: no drift figure printed
+            # energy: matched energy = the chief's period in the nonlinear model, predicted drift 0
+            assert predicted_drift_m_per_orbit(c, ORBITS) == 0.0
+            assert abs(d1) <= 0.01 * abs(d0) + 0.05
 
 
 def test_leader_follower_vaddi_equals_energy_root_and_sengupta_e0():
@@ -182,7 +186,8 @@ def test_sengupta_in_th2_small_formations(e, f):
             c = apply("sengupta", ch, x)
             d0, d1 = drift_m("th2", ch, x), drift_m("th2", ch, c.after)
             assert criterion(d0, d1), (params, size, d0, d1)
-            assert not [k for k in c.predicted if "drift" in k]
+            # predicted: zero to O(eps); the propagation agrees within the criterion's own slack
+            assert abs(predicted_drift_m_per_orbit(c, ORBITS) - d1) <= 0.01 * abs(d0) + 0.05
 
 
 def test_sengupta_first_order_exact_at_any_epoch():

@@ -109,9 +109,12 @@ def _hcw(chief: Chief, x):
     n = chief.n
     nd = hcw_no_drift(x, n)
     g = hcw_geometry(nd.state, n)
+    before, after = hcw_drift_rate(x, n) * chief.period * 1e3, hcw_drift_rate(nd.state, n) * chief.period * 1e3
     pred = {
-        "hcw_drift_before_m_per_orbit": hcw_drift_rate(x, n) * chief.period * 1e3,
-        "hcw_drift_after_m_per_orbit": hcw_drift_rate(nd.state, n) * chief.period * 1e3,
+        "hcw_drift_before_m_per_orbit": before,
+        "hcw_drift_after_m_per_orbit": after,
+        "drift_before_m_per_orbit": before,
+        "drift_after_m_per_orbit": after,
         "geometry_after": {"A_km": g.A_km, "alpha_deg": np.degrees(g.alpha_rad), "B_km": g.B_km,
                            "beta_deg": np.degrees(g.beta_rad), "x_off_km": g.x_off_km, "y_off_km": g.y_off_km},
     }
@@ -119,14 +122,26 @@ def _hcw(chief: Chief, x):
 
 
 def _vaddi(chief: Chief, x):
-    from .vaddi import vaddi_correction
+    from .vaddi import vaddi_correction, vaddi_predicted_drift
 
     xh, pred = _hcw(chief, x)
+    for k in ("hcw_drift_before_m_per_orbit", "hcw_drift_after_m_per_orbit"):
+        pred.pop(k)
     try:
         vc = vaddi_correction(xh, chief.n, chief.body.mu, chief.a)
     except ValueError as exc:
         raise CorrectionError(f"vaddi: {exc}") from None
-    pred.update({"eps_1_per_km_s2": vc.eps, "ydot_p0": vc.x_p0[4], "second_order_dvy_mps": vc.eps * vc.x_p0[4] * 1e3})
+    pd = vaddi_predicted_drift(x, chief.n, chief.body.mu, chief.a)
+    acc = pd["acceleration_km_per_orbit2"] * 1e3
+    # hcw2 figures (the model vaddi is derived for): rates at t = 0; hcw2 itself accelerates an
+    # along-track offset at O(eps^2) (a T^2 per orbit^2), so an N-orbit check adds a N / 2
+    pred.update({"eps_1_per_km_s2": vc.eps, "ydot_p0": vc.x_p0[4], "second_order_dvy_mps": vc.eps * vc.x_p0[4] * 1e3,
+                 "hcw2_drift_before_m_per_orbit": pd["before_km_per_orbit"] * 1e3,
+                 "hcw2_drift_after_m_per_orbit": pd["after_km_per_orbit"] * 1e3,
+                 "hcw2_drift_acceleration_m_per_orbit2": acc,
+                 "drift_before_m_per_orbit": pd["before_km_per_orbit"] * 1e3,
+                 "drift_after_m_per_orbit": pd["after_km_per_orbit"] * 1e3,
+                 "drift_growth_m_per_orbit_per_orbit": 0.5 * acc})
     return vc.ics, pred
 
 
@@ -229,20 +244,24 @@ def _ss2_mean(chief: Chief, x):
 
 def _th(chief: Chief, x):
     from ..frames import lvlh_to_th
-    from .th import th_correct, th_parameters, th_periodicity_residual
+    from ..frames import th_to_lvlh
+    from .th import th_correct, th_drift_per_orbit, th_parameters, th_periodicity_residual
 
     el = chief.elements
     s = lvlh_to_th(x, el.f, el.e, chief.n, 1.0)
     s_c, dprime = th_correct(s, el.f, el.e)
-    from ..frames import th_to_lvlh
-
+    after = th_to_lvlh(s_c, el.f, el.e, chief.n, 1.0)
     p = th_parameters(s_c, el.f, el.e)
-    pred = {"periodicity_residual_before": th_periodicity_residual(s, el.f, el.e),
+    d0 = 1e3 * th_drift_per_orbit(x, el.f, el.e, chief.n)
+    d1 = 1e3 * th_drift_per_orbit(after, el.f, el.e, chief.n)
+    pred = {"th_drift_before_m_per_orbit": d0, "th_drift_after_m_per_orbit": d1,
+            "drift_before_m_per_orbit": d0, "drift_after_m_per_orbit": d1,
+            "periodicity_residual_before": th_periodicity_residual(s, el.f, el.e),
             "periodicity_residual_after": th_periodicity_residual(s_c, el.f, el.e),
             "rho0_km": 1.0, "rho1": p.rho1, "rho2": p.rho2, "rho3": p.rho3,
             "alpha_deg": np.degrees(p.alpha), "beta_deg": np.degrees(p.beta),
             "f_i_deg": np.degrees(el.f), "e": el.e}
-    return th_to_lvlh(s_c, el.f, el.e, chief.n, 1.0), pred
+    return after, pred
 
 
 def _sengupta(chief: Chief, x, rho0: Optional[float] = None):
@@ -259,7 +278,8 @@ def _sengupta(chief: Chief, x, rho0: Optional[float] = None):
     eps = eps_parameter(rho0, el.a, el.e)
     pred = {"rho0_km": rho0, "eps": eps, "Delta": delta(p, el.f, el.e), "rho1": p.rho1, "rho2": p.rho2,
             "rho3": p.rho3, "alpha_deg": np.degrees(p.alpha), "beta_deg": np.degrees(p.beta),
-            "f_i_deg": np.degrees(el.f), "e": el.e}
+            "f_i_deg": np.degrees(el.f), "e": el.e,
+            "drift_after_m_per_orbit": 0.0}  # th2 secular drift removed to O(eps) (Sengupta Eq. 35)
     return after, pred
 
 
@@ -289,13 +309,18 @@ def _energy(chief: Chief, x, solve_for: Optional[str] = None):
         after[k] = roots[np.argmin(np.abs(roots - x[k]))]
         pred.update({"solve_for": solve_for, "roots": roots.tolist(), "chosen_root": float(after[k])})
     pred["energy_mismatch_after"] = energy_mismatch(after, *pol)
+    # energy matched: the deputy's period equals the chief's in the nonlinear (two-body) model, so
+    # the secular along-track drift there is zero (book Eq. 4.34)
+    pred["drift_after_m_per_orbit"] = 0.0
     return after, pred
 
 
 _register("hcw", lambda ch, x: _hcw(ch, x), "hcw", "Ginn Eq. 4.15, Table 4.1",
           "any LVLH state about a circular chief")
 _register("vaddi", lambda ch, x: _vaddi(ch, x), "hcw2", "Ginn Eq. 4.20-4.32 (Eq. 4.29-4.32 x2, ERRATA)",
-          "any LVLH state about a circular chief (the hcw-bounded state is corrected)")
+          "any LVLH state about a circular chief (the hcw-bounded state is corrected), along-track offsets "
+          "included; O(rho/r_c). hcw2 itself accelerates an along-track offset at O(eps^2 y_off^3) (predicted, "
+          "drift_growth_m_per_orbit_per_orbit): the 1 % check in hcw2 holds up to |y_off| ~ 3 km at r_c = 7000 km")
 _register("ss", lambda ch, x: _ss(ch, x), "ss", "Ginn Eq. 5.13, 5.19, 5.21 (relative, unforced), 5.24 secular term",
           "any LVLH state about a circular J2 chief; along-track offsets kept")
 _register("ss2", lambda ch, x: _ss2(ch, x), "ss2",
@@ -308,7 +333,11 @@ _register("ss2_mean", lambda ch, x: _ss2_mean(ch, x), "ss2_mean",
           "positions about the MEAN circular reference orbit (Ginn's frame); not a real-chief LVLH state")
 _register("th", lambda ch, x, rho0=None: _th(ch, x), "th", "Sengupta Eq. 16-22", "any LVLH state, any eccentricity and epoch f_i")
 _register("sengupta", lambda ch, x, rho0=None: _sengupta(ch, x, rho0), "th2",
-          "Sengupta Eq. 30-36 (Eq. 34 last term corrected)", "any LVLH state, any eccentricity and epoch f_i", ("rho0",))
+          "Sengupta Eq. 30-36 (Eq. 34 last term corrected)",
+          "any LVLH state, 0 <= e < 1, any epoch f_i; O(eps), eps = rho0 / (a (1 - e^2)). th2 itself leaves an "
+          "O(eps^2) along-track acceleration: the 1 % check in th2 over 5 orbits holds for rho0 up to ~2 km at "
+          "a = 7000 km (residual ~6e-3 m/orbit (rho0/km)^3 (7000 km/a)^2 (N/5)); beyond, the two-body check holds",
+          ("rho0",))
 _register("energy", lambda ch, x, solve_for=None: _energy(ch, x, solve_for), "nonlinear",
           "book Eq. 4.34-4.37, 4.55-4.56", "states with a real energy-matching impulse (|r_d| < 2 a0)", ("solve_for",))
 
@@ -345,7 +374,8 @@ def apply(method: str, chief: Chief, x_lvlh, *, solve_for: Optional[str] = None,
     ss2_mean; None = the model's own, a contradicting value is an error), ``rho0`` (sengupta:
     the TH scale in km used to report eps and Delta; the corrected state does not depend on it;
     default |rho(0)|). ``predicted["drift_after_m_per_orbit"]`` (ss family) is the along-track
-    drift of the corrected state in the derived-for model (mean-y estimator over chief periods).
+    drift of the corrected state in the derived-for model (mean-y estimator over chief periods),
+    for every method; ``drift_before_m_per_orbit`` where the method has a closed form for it.
     """
     x = np.asarray(x_lvlh, float).copy()
     if method not in REGISTRY:
