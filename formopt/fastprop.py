@@ -79,9 +79,11 @@ Public API:
 - ``steps_per_orbit`` / ``steps_per_sample``: the step-count rule; ``build`` / ``kernel``: the
   CasADi Function and its cached (compiled) evaluator.
 
-Measured (bench/bench_propagation.py, notes/performance.md; Ginn Example 1, 5 orbits, 1001
-samples): 0.23-0.26 ms compiled for the integration, 0.7-1.0x heyoka and ~300x faster than
-scipy DOP853, at 0.00075 mm; Monte Carlo 19 000-32 000 cases/s, ~100x a Python loop of cvodes.
+Measured (bench/bench_propagation.py, notes/propagation_accuracy.md; Ginn Example 1, 5 orbits,
+1001 samples, loaded 2-core VM): the default `propagate` (this module with error control, LVLH
+in and out) 2.7 ms at 7e-6 mm, 1.2x heyoka at equal accuracy and 1.5x heyoka at 0.15 mm;
+integration core 0.6 ms (fine run), 0.86 ms with the coarse run; 100 orbits at e = 0.7: 0.01 mm
+in 0.1 s; Monte Carlo (relative form) ~6 000 cases/s.
 """
 from __future__ import annotations
 
