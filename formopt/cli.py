@@ -261,7 +261,7 @@ def cmd_correct(args) -> int:
                 for label, mm in (("before", m["before"]), ("after", m)):
                     if mm.get("failed"):
                         out(f"  {'':<26}{mname:<10} {label:<7} FAILED: {mm.get('reason')} "
-                            f"(t = {fmt(mm.get('failed_at_t_s'), '.0f')} s)")
+                            f"(t = {fmt(mm.get('failed_at_t_s'), '.6g')} s)")
                         continue
                     out(f"  {'':<26}{mname:<10} {label:<7} {fmt(mm.get('along_track_drift_m_per_orbit'), '.3f'):>12} "
                         f"{fmt(mm.get('along_track_drift_m_per_orbit_at_periods'), '.3f'):>14} {fmt(mm.get('drift_index_pct'), '.3f'):>9}")

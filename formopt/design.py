@@ -603,7 +603,7 @@ def _truth_failed(spec: DesignSpec, L: float, what: str, exc: BaseException) -> 
 
     drift_tol, pos_tol = _tolerances(spec, L)
     t = getattr(exc, "t_s", None)
-    msg = f"truth check ({what}): integration failed" + (f" at t = {t:.0f} s" if t is not None else "") + f": {failure_reason(exc)}"
+    msg = f"truth check ({what}): integration failed" + (f" at t = {t:.6g} s" if t is not None else "") + f": {failure_reason(exc)}"
     return {"along_track_drift_m_per_orbit": None, "requirement_residual": None, "passed": False, "failed": True,
             "error": msg, "tolerances": {"drift_m_per_orbit": drift_tol, "position_km": pos_tol}, "final_lvlh": None}
 

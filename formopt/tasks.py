@@ -55,7 +55,7 @@ class IntegrationFailure(RuntimeError):
     def __init__(self, model: str, deputy: str, t_s: Optional[float], period: float, reason: str):
         self.model, self.deputy, self.t_s, self.reason = model, deputy, t_s, one_line(reason, 160)
         self.orbit = None if t_s is None or not period else t_s / period
-        when = "" if t_s is None else f" at t = {t_s:.0f} s (orbit {self.orbit:.2f})"
+        when = "" if t_s is None else f" at t = {t_s:.6g} s (orbit {self.orbit:.3g})"
         super().__init__(f"model {model}, deputy {deputy}: integration failed{when}: {self.reason}")
 
     def as_dict(self) -> dict:
