@@ -249,9 +249,16 @@ def check_out_dir(out: Optional[Union[str, Path]], flag: str = "--out") -> None:
     path below a file, a parent that cannot be created or written."""
     if out is None:
         return
+    try:
+        _check_out_dir(out, flag)
+    except OSError as exc:  # a name too long, a loop of links, ...
+        raise ConfigError(f"{flag}: {one_line(str(out), 120)}: unusable path ({one_line(exc.strerror or exc, 80)})") from None
+
+
+def _check_out_dir(out: Union[str, Path], flag: str) -> None:
     s = str(out)
-    if not s.strip():
-        raise ConfigError(f"{flag}: empty path")
+    if not s.strip() or "\0" in s:
+        raise ConfigError(f"{flag}: empty path" if not s.strip() else f"{flag}: a NUL character in the path")
     p = Path(s)
     name = one_line(s, 120)
     if p.exists() and not p.is_dir():

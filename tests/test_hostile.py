@@ -491,3 +491,13 @@ def test_solver_config_read_bounded(capfd, tmp_path, solver):
         solver = str(write(tmp_path, "solver_bin.yaml", bytes(range(256))))
     p = write(tmp_path, "p.yaml", variant(_set("design.solver", solver)))
     check(capfd, ["validate", p], 2, max_lines=21, field="solver")
+
+
+@pytest.mark.parametrize("command", ("validate", "propagate", "sweep"))
+def test_unusable_paths(capfd, tmp_path, command):
+    long = str(tmp_path / ("y" * 3000))
+    check(capfd, [command, long], 2, field="File name too long")
+    if command != "validate":
+        p = _sweep(tmp_path) if command == "sweep" else write(tmp_path, "p.yaml", BASE)
+        check(capfd, [command, p, "--out", long], 2, field="--out")
+        check(capfd, [command, p, "--out", ""], 2, field="--out: empty path")

@@ -254,8 +254,12 @@ def sweep_from_mapping(raw: Any, source: Optional[Path] = None) -> SweepSpec:
     if "base" in raw:
         if not isinstance(raw["base"], str) or not raw["base"] or "\0" in raw["base"]:
             raise SweepError(f"base: expected a problem file path, got {short(raw['base'])}")
-        base_source = (here / raw["base"]).resolve()
-        if not base_source.is_file():
+        try:
+            base_source = (here / raw["base"]).resolve()
+            found = base_source.is_file()
+        except (OSError, ValueError):
+            found = False
+        if not found:
             raise SweepError(f"base: no such problem file {short(raw['base'])} (relative to the sweep file)")
         try:
             base = load_yaml(base_source, "problem file")
