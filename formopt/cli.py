@@ -174,7 +174,10 @@ def cmd_propagate(args) -> int:
     desc = res["model_description"].split(" -- ")
     out(f"{problem.name}: model {res['model']} ({desc[1] if len(desc) > 1 else desc[0]})")
     if tr0 is not None:
-        out(f"span {orbits:g} orbits = {tr0.t[-1]:.1f} s, {len(tr0.t)} samples, LVLH rate: {tr0.frame_rate}, method: {tr0.method}")
+        err = getattr(tr0, "integration_error_km", None)
+        est = "" if err is None else f" (estimated integration error {err * 1e6:.3g} mm)"
+        out(f"span {orbits:g} orbits = {tr0.t[-1]:.1f} s, {len(tr0.t)} samples, LVLH rate: {tr0.frame_rate}, "
+            f"method: {tr0.method}{est}")
     else:
         out(f"span {orbits:g} orbits: every deputy failed")
     hdr = f"{'deputy':<12} {'x_km':>10} {'y_km':>10} {'z_km':>10} {'drift_m/orb':>12} {'drift@T_m/orb':>14} {'delta_km':>10} {'delta_%':>8}"
@@ -231,7 +234,7 @@ def cmd_correct(args) -> int:
 
     check_out_dir(args.out)
     problem = _load(args.file)
-    model = DERIVED_FOR[args.method]
+    model = DERIVED_FOR["ss_mean" if (args.method == "ss" and args.mean_orbit_term) else args.method]
     plot = bool(args.out) and not args.no_plots
     verify_orbits = (5.0 if plot else None) if args.verify_orbits is None else args.verify_orbits  # run_correct checks > 0
     prog = Progress(args.quiet)
@@ -251,10 +254,16 @@ def cmd_correct(args) -> int:
         p = e["predicted"]
         if "roots" in p:
             out(f"  real roots of energy matching for {p['solve_for']}: " + ", ".join(f"{r:.10g}" for r in p["roots"]))
-        for k in ("hcw_drift_before_m_per_orbit", "ss_drift_before_m_per_orbit", "periodicity_residual_before",
+        for k in ("drift_before_m_per_orbit", "periodicity_residual_before",
                   "energy_mismatch_before", "energy_mismatch_after", "Delta", "eps"):
             if k in p:
-                out(f"  {k} = {p[k]:.6g}")
+                out(f"  {k} = {p[k]:.6g}" + (f" m/orbit (in {model})" if k.startswith("drift") else ""))
+        if "drift_after_m_per_orbit" in p:
+            n_orb = args.verify_orbits or 5.0
+            pa = p["drift_after_m_per_orbit"] + p.get("drift_growth_m_per_orbit_per_orbit", 0.0) * n_orb
+            if args.verify_orbits:
+                e["predicted"]["drift_after_over_verify_m_per_orbit"] = pa
+            out(f"  predicted drift after (in {model}, {n_orb:g} orbits) = {pa:.6g} m/orbit")
         if "verify" in e:
             out(f"  verify over {args.verify_orbits:g} orbits  {'model':<10} {'state':<7} {'drift_m/orb':>12} {'drift@T_m/orb':>14} {'delta_%':>9}")
             for mname, m in e["verify"].items():
@@ -505,9 +514,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--model", help=f"one of {', '.join(MODEL_NAMES)} (default: the problem's propagate.model)")
     p.add_argument("--orbits", type=float, help="span in chief orbits (default: propagate.orbits)")
     p.add_argument("--samples", type=int, help="samples per chief orbit (default: propagate.samples)")
-    p.add_argument("--method", choices=["auto", "integrate", "analytic", "fast"], default="integrate",
-                   help="integrate (cvodes), the closed form where the model has one, or fast (truth: compiled "
-                        "Stoermer-Cowell, formopt.fastprop)")
+    p.add_argument("--method", choices=["auto", "integrate", "cvodes", "analytic", "fast"], default=None,
+                   help="default: the model's own (truth: compiled Stoermer-Cowell with error control, "
+                        "formopt.fastprop; other models: cvodes); integrate / cvodes, analytic (closed form), "
+                        "auto (closed form where the model has one), fast (truth)")
     p.add_argument("--reference", help="a second model: report the per-axis max error against it")
     p.set_defaults(func=cmd_propagate)
 
@@ -518,7 +528,8 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--solve-for", choices=SOLVE_FOR,
                    help="energy: solve the matching condition for this component (all real roots)")
     c.add_argument("--at-orbits", type=float, default=0.0, help="coast this many orbits in truth before correcting")
-    c.add_argument("--mean-orbit-term", action="store_true", help="ss: include Example 5's mean-orbit J2 term")
+    c.add_argument("--mean-orbit-term", action="store_true", help="ss: include Example 5's mean-orbit J2 term "
+                   "(the same as --method ss_mean)")
     c.set_defaults(func=cmd_correct)
 
     so = sub.add_parser("solve", help="solve the problem's design section with Ipopt and verify in truth", parents=[common, outp])

@@ -79,12 +79,12 @@ from .nlp.ipopt import DEFAULT_SOLVER, build_count, load_solver_config
 from .nlp.keeping import ImpulsePlan, Requirement, fly, impulsive_solver
 from .nlp.lvlh_sx import ModelMaps
 from .nlp.shooting import DEFAULT_STEPS, FREE_NAMES, SECULAR_TERMS, shooting_solver
+from .periods import orbit_definition, orbit_period
 from .problem import Problem, ProblemError, _Collector, _state_block, finite_float
 from .verify import verify_in_truth
 
 TYPES = ("shooting", "keeping", "reconfiguration")
 KEEP_REQUIREMENTS = ("energy_match", "no_drift", "box")
-J2_MODELS = ("truth", "ss", "ss2")
 DEFAULT_WARM = {"hcw": "hcw", "hcw2": "vaddi", "nonlinear": "energy", "th": "th", "th2": "sengupta",
                 "ss": "ss", "ss2": "ss", "truth": "ss"}
 def _warm_start_methods() -> tuple:
@@ -225,7 +225,9 @@ def parse_design(raw: Any, problem: Optional[Problem] = None) -> DesignSpec:
     model = c.choice(raw, "model", P, MODEL_NAMES, "truth")
     spec = DesignSpec(type=typ, model=model)
     j2_body = problem is not None and problem.body.j2 != 0.0
-    keplerian = model not in ("ss", "ss2") and not (model == "truth" and (j2_body or problem is None))
+    # structural: a J2 model, or truth about a J2 body, zeroes the secular drift instead of closing the orbit
+    # (the model's declared capability; the truth model is Keplerian about a body with J2 = 0)
+    keplerian = get_model(model).keplerian or (model == "truth" and problem is not None and not j2_body)
     # warm start
     if "warm_start" in raw:
         ws = raw["warm_start"]
@@ -662,7 +664,7 @@ def _truth_impulsive_run(problem: Problem, spec: DesignSpec, xg, impulses, L: fl
     t_last = max([t for t, _ in impulses], default=0.0)
     tail = max(2, int(math.floor(H - t_last / T + 1e-9)))
     fl = fly("truth", chief, xg, impulses, H * T, tail_orbits=tail, rate=problem.frame_rate)
-    dr = along_track_drift(fl.tail_t - fl.tail_t[0], fl.tail_lvlh[:, 1], T)["mean_y"] * 1e3
+    dr = along_track_drift(fl.tail_t - fl.tail_t[0], fl.tail_lvlh[:, 1], fl.tail_period, fl.tail_lvlh[:, 4])["mean_y"] * 1e3
     res = {"along_track_drift_m_per_orbit": dr}
     out = {"along_track_drift_m_per_orbit": dr, "drift_window_orbits": tail, "requirement_residual": res}
     mu = chief.body.mu
@@ -720,7 +722,9 @@ def _base_doc(problem: Problem, spec: DesignSpec, L: float) -> dict:
             "horizon_orbits": spec.horizon_orbits, "verify_orbits": spec.verify_orbits, "length_scale_km": L, "units": {
                 "dv_mps": "m/s (1e-3 of the body's distance unit per its time unit)", "t_s": "s from the epoch",
                 "lvlh": "km, km/s; chief LVLH (x radial, y along-track, z normal)"},
-            "body": problem.body.name, "chief": {"a_km": problem.chief.a, "e": problem.chief.e, "period_s": problem.chief.period}}
+            "body": problem.body.name, "chief": {"a_km": problem.chief.a, "e": problem.chief.e, "period_s": problem.chief.period,
+                                                 "orbit_period_s": orbit_period(problem.chief, get_model(spec.model).has_j2),
+                                                 "orbit_definition": orbit_definition(problem.chief, get_model(spec.model).has_j2)}}
 
 
 def _solve_shooting(problem: Problem, spec: DesignSpec, progress) -> dict:

@@ -46,7 +46,7 @@ Error control (:func:`propagate_truth`, :func:`estimate_error`): step doubling. 
 twice the step on a subset of the samples gives the fine run's truncation error as
 |fine - coarse| / (2^8 - 1) (8 = the lowest measured order of the relative position), plus an
 empirical round-off bound (:func:`roundoff_bound_km`); the step count is raised until the
-estimate is below a tenth of ``tol_km`` and remembered per chief / span class. The estimate is
+estimate is below a tenth of ``tol_km`` and remembered for the same inputs. The estimate is
 ``Trajectory.integration_error_km``; measured 3.7-5.2 times the true error (thesis case, e = 0.6
 and 0.7 pairs over 10 and 100 orbits, LEO over 30 days). Cost: the coarse run, about half the
 fine one.
@@ -755,10 +755,13 @@ def estimate_error(chief: Chief, X0: np.ndarray, orbits: float, samples: int, m:
     return trunc + roundoff_bound_km(chief, orbits, (samples - 1) * m)
 
 
-def _step_key(chief: Chief, orbits: float, samples: int, scale_km: float, tol_km: float, order: int, rate: str):
-    e = _chief_frame(chief, rate)[4]
-    return (order, samples, round(float(orbits), 6), round(e, 3), math.ceil(math.log2(max(scale_km, 1e-3))),
-            float(tol_km), rate)
+def _step_key(chief: Chief, x0, orbits: float, samples: int, tol_km: float, order: int, rate: str):
+    """The exact inputs of one propagation: the step count it settled on is reused only for the
+    same chief, deputy and span, so a result never depends on what the process ran before (a
+    class key let one deputy start from another's refined count: sweep rows then differed with
+    the order of the cases)."""
+    return (order, samples, float(orbits), chief.r.tobytes(), chief.v.tobytes(), chief.body,
+            np.asarray(x0, float).tobytes(), float(tol_km), rate)
 
 
 def propagate_truth(chief: Chief, x0_lvlh, orbits: float = 5.0, samples: int = 1001, rate: str = "exact",
@@ -774,7 +777,7 @@ def propagate_truth(chief: Chief, x0_lvlh, orbits: float = 5.0, samples: int = 1
 
     The deputy is integrated as an offset from the chief (the "relative"
     kernels of :func:`build`). ``error_control`` (default): the step count starts from
-    :func:`steps_per_sample` (or the count this chief / span class needed before) and is raised
+    :func:`steps_per_sample` (or the count the same inputs needed before) and is raised
     until :func:`estimate_error` <= TARGET_FRACTION * tol_km (at most MAX_REFINE times); the
     estimate is reported as ``integration_error_km`` (with ``steps`` given: estimated, not
     adapted). ``error_control=False``: no estimate (None), the rule's step count.
@@ -789,13 +792,12 @@ def propagate_truth(chief: Chief, x0_lvlh, orbits: float = 5.0, samples: int = 1
     samples = int(samples)
     d, dv = _lvlh_offsets(chief, x0[None, :], rate)
     eci = (chief.r + d, chief.v + dv)
-    scale = formation_scale(chief, x0, orbits, rate, eci)
     if steps is not None:
         m = int(steps)
         if m < 1:
             raise ValueError(f"steps must be >= 1, got {steps}")
     else:
-        key = _step_key(chief, orbits, samples, scale, tol_km, order, rate)
+        key = _step_key(chief, x0, orbits, samples, tol_km, order, rate)
         m = _STEP_CACHE.get(key) or steps_per_sample(chief, x0, orbits, samples, tol_km, order, rate, eci)
         if error_control:
             m = _valid_steps(m, samples)

@@ -31,7 +31,7 @@ from .propagate import Trajectory, propagate
 from .verify import th_nominal_drift, trajectory_metrics
 
 TASKS = ("propagate", "correct", "solve", "compare")
-PROPAGATE_METHODS = ("auto", "integrate", "analytic", "fast")
+PROPAGATE_METHODS = ("auto", "integrate", "cvodes", "analytic", "fast")
 
 
 
@@ -43,7 +43,8 @@ def _correct_methods() -> tuple:
 
 CORRECT_METHODS = _correct_methods()  # = formopt.corrections.METHODS (never a second list)
 METRIC_KEYS = ("along_track_drift_m_per_orbit", "along_track_drift_m_per_orbit_at_periods", "drift_index_km",
-               "drift_index_pct", "sma_difference_m", "drift_index_th_nominal_km", "drift_index_th_nominal_pct")
+               "drift_index_pct", "sma_difference_m", "drift_index_th_nominal_km", "drift_index_th_nominal_pct",
+               "orbit_period_s", "orbit_definition", "propagation_method", "integration_error_km")
 
 
 # --------------------------------------------------------------------------- failures (reported, not raised)
@@ -157,18 +158,20 @@ def check_trajectory(tr, model_name: str, deputy: str, period: float) -> None:
 
 
 def guarded_propagate(model, chief, x0, orbits: Optional[float] = None, samples: int = 200, *, deputy: str = "?",
-                      method: str = "integrate", t_s=None, period: Optional[float] = None):
+                      method: Optional[str] = None, t_s=None, period: Optional[float] = None):
     """:func:`formopt.propagate.propagate`, with an integrator failure or a diverging model turned
     into :class:`IntegrationFailure` (model, deputy, time, cause) and cvodes' console output kept
-    off the terminal."""
+    off the terminal. ``method`` None: the model's default (truth: the compiled propagator with
+    error control; other models: cvodes)."""
     native: list = []
+    kw = {} if method is None else {"method": method}
     T = chief.period if period is None else period
     try:
         with native_stderr(native):
             if t_s is not None:
-                tr = propagate(model, chief, x0, t_s=t_s, method=method)
+                tr = propagate(model, chief, x0, t_s=t_s, **kw)
             else:
-                tr = propagate(model, chief, x0, orbits, samples, method=method)
+                tr = propagate(model, chief, x0, orbits, samples, **kw)
     except (RuntimeError, ArithmeticError, ValueError) as exc:
         if isinstance(exc, IntegrationFailure):
             raise
@@ -229,15 +232,16 @@ def deputy_metrics(tr, problem: Problem, d) -> dict:
     return metrics
 
 
-def run_propagate(problem: Problem, model_name: str, orbits: float, samples: int, method: str = "auto",
+def run_propagate(problem: Problem, model_name: str, orbits: float, samples: int, method: Optional[str] = None,
                   reference: Optional[str] = None, progress: Optional[Callable] = None) -> dict:
     """Propagate every deputy; with ``reference`` (a model name) also the per-axis max error of
     ``model`` against ``reference`` at the same instants (e.g. --model truth --reference hcw:
-    the thesis' "model errors from truth" figures). ``method``: auto | integrate | analytic
-    (:func:`formopt.propagate.propagate`) or fast (truth only: the compiled Stoermer-Cowell
-    propagator of :mod:`formopt.fastprop`, ~1 mm relative accuracy target, 10-30x faster)."""
+    the thesis' "model errors from truth" figures). ``method``: None (the model's default: truth =
+    the compiled Stoermer-Cowell propagator of :mod:`formopt.fastprop` with error control, other
+    models cvodes), auto | integrate / cvodes | analytic | fast (truth only: the default's method)
+    (:func:`formopt.propagate.propagate`)."""
     orbits, samples = check_orbits_samples(orbits, samples)
-    if not isinstance(method, str) or method not in PROPAGATE_METHODS:
+    if method is not None and (not isinstance(method, str) or method not in PROPAGATE_METHODS):
         raise ConfigError(f"--method: expected one of {', '.join(PROPAGATE_METHODS)}, got {short(method)}")
     model = model_for(problem, model_name)
     if method == "fast" and model.name != "truth":
@@ -252,18 +256,7 @@ def run_propagate(problem: Problem, model_name: str, orbits: float, samples: int
             progress(f"propagating {d.name} in {model.name} ({k + 1}/{len(problem.deputies)})")
         entry = {"name": d.name, "traj": None, "metrics": None, "reference_traj": None}
         try:
-            if method == "fast":
-                from .fastprop import propagate_truth
-
-                native: list = []
-                try:
-                    with native_stderr(native):
-                        tr = propagate_truth(problem.chief, d.lvlh, orbits, int(round(orbits * samples)) + 1, rate=problem.frame_rate)
-                except (RuntimeError, ArithmeticError, ValueError) as exc:
-                    raise IntegrationFailure("truth", d.name, None, problem.chief.period, failure_reason(exc)) from None
-                check_trajectory(tr, "truth", d.name, problem.chief.period)
-            else:
-                tr = guarded_propagate(model, problem.chief, d.lvlh, orbits, samples, deputy=d.name, method=method)
+            tr = guarded_propagate(model, problem.chief, d.lvlh, orbits, samples, deputy=d.name, method=method)
         except IntegrationFailure as fail:
             entry["metrics"] = failed_metrics(fail)
             failures.append(fail)
@@ -395,7 +388,7 @@ def run_correct(problem: Problem, method: str, verify_orbits: Optional[float] = 
         raise ConfigError(f"--solve-for: expected one of {', '.join(SOLVE_FOR)}, got {short(solve_for)}")
     if solve_for and method != "energy":
         raise ConfigError("--solve-for: only with --method energy")
-    model = DERIVED_FOR[method]
+    model = DERIVED_FOR["ss_mean" if (method == "ss" and mean_orbit_term) else method]
     if verify_models is not None and (not isinstance(verify_models, (list, tuple)) or not verify_models):
         raise ConfigError(f"verify_models: expected a non-empty list of model names, got {short(verify_models)}")
     for m in verify_models or ():

@@ -61,6 +61,7 @@ def trajectory_metrics(traj: Trajectory, chief: Chief, size_km: Optional[float] 
         "orbit_period_s": float(period),
         "orbit_definition": definition,
         "integration_error_km": None if err is None else float(err),
+        "propagation_method": getattr(traj, "method", None),
         "final_lvlh": traj.lvlh[-1].tolist(),
         "lvlh_frame_rate": traj.frame_rate,
     }

@@ -28,9 +28,9 @@ from typing import Optional
 
 import casadi as ca
 import numpy as np
-import yaml
 
 from ..constants import ConfigError, configs_dir
+from ..io import load_yaml
 
 DEFAULT_SOLVER = "solver_ipopt"
 SUCCESS_STATUSES = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
@@ -56,8 +56,7 @@ def load_solver_config(name: str = DEFAULT_SOLVER) -> SolverConfig:
     if not path.is_file():
         avail = sorted(p.stem for p in configs_dir().glob("solver_*.yaml"))
         raise ConfigError(f"design.solver: unknown solver config {name!r} (available: {', '.join(avail)})")
-    with open(path) as fh:
-        data = yaml.safe_load(fh) or {}
+    data = load_yaml(path, "solver config") or {}
     where = f"solver[{path.name}]"
     if not isinstance(data, dict):
         raise ConfigError(f"{where}: expected a mapping")

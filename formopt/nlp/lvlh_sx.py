@@ -195,7 +195,7 @@ class ModelMaps:
         if self.name == "truth":
             self._keplerian = float(self.p[2]) == 0.0
         else:
-            self._keplerian = self.name in ("nonlinear", "hcw", "hcw2", "th", "th2")
+            self._keplerian = bool(model.keplerian)
 
     # ---------------------------------------------------------------- chief parameters
     def cp_values(self, chief: Optional[Chief] = None) -> np.ndarray:

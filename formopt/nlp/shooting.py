@@ -66,7 +66,8 @@ from .transcription import rk4_chain
 
 FREE_NAMES = ("x", "y", "z", "vx", "vy", "vz")
 SECULAR_TERMS = ("along_track", "radial", "cross_track")
-DEFAULT_STEPS = {"truth": 200, "nonlinear": 400, "hcw": 100, "hcw2": 100, "ss": 100, "ss2": 100, "th": 200, "th2": 200}
+DEFAULT_STEPS = {"truth": 200, "nonlinear": 400, "hcw": 100, "hcw2": 100, "ss": 100, "ss2": 100, "ss_mean": 100,
+                 "ss2_mean": 100, "th": 200, "th2": 200}
 
 
 # --------------------------------------------------------------------------- shared pieces

@@ -27,6 +27,8 @@ METRICS = {
         "along_track_drift_m_per_orbit": NUM, "along_track_drift_m_per_orbit_at_periods": NUM,
         "drift_index_km": NUM, "drift_index_pct": NUM, "sma_difference_m": NUM, "energy_mismatch_km2_s2": NUM,
         "final_lvlh": NULLABLE(VEC(6)), "lvlh_frame_rate": {"type": ["string", "null"]}, **FAILURE,
+        "orbit_period_s": NUM, "orbit_definition": {"type": ["string", "null"]},
+        "propagation_method": {"type": ["string", "null"]}, "integration_error_km": NUM,
     },
 }
 PROPAGATE = {
