@@ -254,13 +254,15 @@ def cmd_correct(args) -> int:
         p = e["predicted"]
         if "roots" in p:
             out(f"  real roots of energy matching for {p['solve_for']}: " + ", ".join(f"{r:.10g}" for r in p["roots"]))
-        for k in ("drift_before_m_per_orbit", "periodicity_residual_before",
-                  "energy_mismatch_before", "energy_mismatch_after", "Delta", "eps"):
+        for k in ("periodicity_residual_before", "energy_mismatch_before", "energy_mismatch_after", "Delta", "eps"):
             if k in p:
-                out(f"  {k} = {p[k]:.6g}" + (f" m/orbit (in {model})" if k.startswith("drift") else ""))
+                out(f"  {k} = {p[k]:.6g}")
         if "drift_after_m_per_orbit" in p:
             n_orb = args.verify_orbits or 5.0
-            pa = p["drift_after_m_per_orbit"] + p.get("drift_growth_m_per_orbit_per_orbit", 0.0) * n_orb
+            grow = p.get("drift_growth_m_per_orbit_per_orbit", 0.0) * n_orb  # the model's own O(eps^2) acceleration
+            if "drift_before_m_per_orbit" in p:
+                out(f"  predicted drift before (in {model}, {n_orb:g} orbits) = {p['drift_before_m_per_orbit'] + grow:.6g} m/orbit")
+            pa = p["drift_after_m_per_orbit"] + grow
             if args.verify_orbits:
                 e["predicted"]["drift_after_over_verify_m_per_orbit"] = pa
             out(f"  predicted drift after (in {model}, {n_orb:g} orbits) = {pa:.6g} m/orbit")
