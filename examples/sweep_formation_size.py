@@ -49,6 +49,7 @@ def problem_for(base, rho_km: float):
     # formopt caches one Ipopt solver per structure, and the scale is part of it.
     raw["design"]["length_km"] = 1.0
     raw["design"]["compare_warm_start"] = False
+    raw["design"]["warm_start"] = "ss"  # named: the table reports this method (truth's default is sengupta)
     return problem_from_mapping(raw)
 
 

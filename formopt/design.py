@@ -74,7 +74,7 @@ from .constants import (MAX_HORIZON_ORBITS, MAX_IMPULSES, MAX_NLP_STEPS, MAX_ORB
 from .io import short
 from .elements import Chief
 from .metrics import along_track_drift, energy_mismatch
-from .models import MODEL_NAMES, get_model
+from .models import DEFAULT_WARM_START, MODEL_NAMES, get_model
 from .nlp.ipopt import DEFAULT_SOLVER, build_count, load_solver_config
 from .nlp.keeping import ImpulsePlan, Requirement, fly, impulsive_solver
 from .nlp.lvlh_sx import ModelMaps
@@ -85,8 +85,7 @@ from .verify import verify_in_truth
 
 TYPES = ("shooting", "keeping", "reconfiguration")
 KEEP_REQUIREMENTS = ("energy_match", "no_drift", "box")
-DEFAULT_WARM = {"hcw": "hcw", "hcw2": "vaddi", "nonlinear": "energy", "th": "th", "th2": "sengupta",
-                "ss": "ss", "ss2": "ss", "truth": "ss"}
+DEFAULT_WARM = DEFAULT_WARM_START  # measured per model (formopt.models, notes/warm_start.md)
 def _warm_start_methods() -> tuple:
     from .corrections import METHODS
 

@@ -24,6 +24,13 @@ def _names(kind: str) -> str:
     return " | ".join(METHODS)
 
 
+def _warm_defaults() -> str:
+    """The default warm start of every model, from the one table the code uses."""
+    from .models import DEFAULT_WARM_START
+
+    return ", ".join(f"{m}: {w}" for m, w in DEFAULT_WARM_START.items())
+
+
 @dataclass(frozen=True)
 class Field:
     path: str
@@ -99,7 +106,7 @@ FIELDS: tuple[Field, ...] = (
     F("design.type", "-", "(required)", "shooting | keeping | reconfiguration", "problem type"),
     F("design.description", "-", "''", "string", "free text"),
     F("design.model", "-", "truth", _names("models"), "model of the NLP"),
-    F("design.warm_start", "-", "per model (hcw: hcw, hcw2: vaddi, nonlinear: energy, th: th, th2: sengupta, ss/ss2/truth: ss)",
+    F("design.warm_start", "-", "per model (measured, notes/warm_start.md): " + _warm_defaults(),
       _names("methods") + " | none", "initial guess of the NLP"),
     F("design.horizon_orbits", "chief orbits", "shooting: 1 (Keplerian) / 2 (J2); else required",
       f"> 0, <= {MAX_HORIZON_ORBITS:g} (whole for shooting); x steps_per_orbit <= MAX_NLP_STEPS", "horizon"),

@@ -220,8 +220,11 @@ def _sso(a=7078.0, e=0.001, i=98.2, rho=1.0):
 
 def test_solve_problem_reuses_the_build_across_chiefs():
     """The library entry point over a small sweep (e, a, i and the formation size changed): one
-    build; every case starts from the analytical correction (ss, the truth default) and passes
-    in truth."""
+    build; every case starts from the analytical correction (the truth default, DEFAULT_WARM) and
+    passes in truth."""
+    from formopt.design import DEFAULT_WARM
+
+    ws = DEFAULT_WARM["truth"]
     docs = [solve_problem(_sso())]
     b0, n0 = ipopt.build_count(), ipopt.cache_size()
     for kw in (dict(e=0.02), dict(a=7400.0), dict(i=60.0), dict(rho=2.5)):
@@ -229,10 +232,10 @@ def test_solve_problem_reuses_the_build_across_chiefs():
     assert ipopt.build_count() == b0 and ipopt.cache_size() == n0  # no build after the first case
     for doc in docs:
         assert doc["status"] == "ok", doc["failures"]
-        assert doc["warm_start_used"] == ["ss"]
+        assert doc["warm_start_used"] == [ws]
         w = doc["warm_start_comparison"][0]
-        assert w["warm_start"] == "ss" and w["iterations_from_warm_start"] >= 1
-        assert doc["deputies"][0]["analytical"]["method"] == "ss"
+        assert w["warm_start"] == ws and w["iterations_from_warm_start"] >= 1
+        assert doc["deputies"][0]["analytical"]["method"] == ws
         assert abs(doc["deputies"][0]["truth"]["along_track_drift_m_per_orbit"]) < 0.05
     assert len({round(d["total_dv_mps"], 9) for d in docs}) == len(docs)  # the chief matters
     # the shared NLP starts from the analytical correction of the bound chief (not the given state)
@@ -249,7 +252,7 @@ def test_solve_problem_reuses_the_build_across_chiefs():
     assert ipopt.build_count() == b0
     xg = p.deputies[0].lvlh
     xa, _, used = warm_state(spec.warm_start, p.chief, xg)
-    assert used == "ss"
+    assert used == ws
     z0 = nlp.initial_guess(xg, xa)
     assert np.max(np.abs(z0)) > 0
     assert z0 == pytest.approx((xa - xg)[3:] / (1.0 * p.chief.n), rel=1e-12)

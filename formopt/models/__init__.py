@@ -27,6 +27,11 @@ from functools import lru_cache
 from .base import LVLH_NAMES, Model
 
 MODEL_NAMES = ("truth", "nonlinear", "hcw", "hcw2", "th", "th2", "ss", "ss2", "ss_mean", "ss2_mean")
+# Each model's default analytical warm start (a name of formopt.corrections.METHODS): the method
+# with the smallest measured drift in that model over a reference set of chiefs (circular and
+# eccentric, i = 28.5-98.2 deg) and deputies; bench/warm_start_table.py, table in notes/warm_start.md.
+DEFAULT_WARM_START = {"truth": "sengupta", "nonlinear": "energy", "hcw": "hcw", "hcw2": "vaddi", "th": "th",
+                      "th2": "sengupta", "ss": "ss", "ss2": "ss2", "ss_mean": "ss_mean", "ss2_mean": "ss2_mean"}
 
 
 @lru_cache(maxsize=None)
@@ -63,4 +68,4 @@ def get_model(name: str, **options) -> Model:
     return _build(name, tuple(sorted(options.items())))
 
 
-__all__ = ["get_model", "Model", "MODEL_NAMES", "LVLH_NAMES"]
+__all__ = ["get_model", "Model", "MODEL_NAMES", "LVLH_NAMES", "DEFAULT_WARM_START"]

@@ -11,6 +11,7 @@ base: ../sso_leo_shooting.yaml
 set:
   deputies[0]: {name: pco, projected_circular: {rho_km: 1.0, alpha_deg: 0.0}}
   design.verify_orbits: 10
+  design.warm_start: ss          # named: the trade collects this method's numbers (truth's default is sengupta)
 grid:
   chief.elements.i_deg: [28.5, 45.0, 63.4, 80.0, 98.2]
   deputies[0].projected_circular.rho_km: [0.5, 1.0, 2.0, 5.0]
