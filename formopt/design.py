@@ -649,6 +649,8 @@ def _truth_shooting_run(problem: Problem, spec: DesignSpec, x0, keplerian: bool,
     out["tolerances"] = {"drift_m_per_orbit": drift_tol, "position_km": pos_tol if keplerian else None}
     out["passed"] = ok
     out["final_lvlh"] = traj.lvlh[-1].tolist()
+    out["propagation_method"] = traj.method
+    out["integration_error_km"] = m.get("integration_error_km")
     out["_positions"] = (traj.t, traj.lvlh[:, :3])
     return out
 
@@ -665,7 +667,9 @@ def _truth_impulsive_run(problem: Problem, spec: DesignSpec, xg, impulses, L: fl
     fl = fly("truth", chief, xg, impulses, H * T, tail_orbits=tail, rate=problem.frame_rate)
     dr = along_track_drift(fl.tail_t - fl.tail_t[0], fl.tail_lvlh[:, 1], fl.tail_period, fl.tail_lvlh[:, 4])["mean_y"] * 1e3
     res = {"along_track_drift_m_per_orbit": dr}
-    out = {"along_track_drift_m_per_orbit": dr, "drift_window_orbits": tail, "requirement_residual": res}
+    out = {"along_track_drift_m_per_orbit": dr, "drift_window_orbits": tail, "requirement_residual": res,
+           # impulsive flights are flown piecewise with cvodes (formopt.nlp.keeping.fly): no error estimate yet
+           "propagation_method": "cvodes", "integration_error_km": None}
     mu = chief.body.mu
     Xa = fl.after_last_X
     res["energy_mismatch_after_last_km2_s2"] = float(energy_mismatch(Xa[None, :6], Xa[None, 6:], mu)[0])
