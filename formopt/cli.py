@@ -1,4 +1,4 @@
-"""Command-line interface: ``formopt list | show | validate | propagate | correct | solve | compare | sweep``.
+"""Command-line interface: ``formopt list | show | validate | propagate | correct | solve | compare | sweep | cache``.
 
 Exit codes: 0 success; 1 a run that failed (Ipopt failure, failed truth check; for a sweep:
 a case that did not end ok); 130 a sweep interrupted (resumable); 2 bad input
@@ -490,6 +490,40 @@ def cmd_sweep(args) -> int:
     return EXIT_OK
 
 
+# --------------------------------------------------------------------------- cache
+def cmd_cache(args) -> int:
+    """``formopt cache info|clear``: the compiled-kernel cache on disk (formopt.jit) and the limits
+    of the in-process caches (formopt.cache). Errors (an unusable cache directory, a malformed
+    limit variable): one line, exit 2."""
+    from . import jit
+    from .cache import SPECS, limit_of
+
+    try:
+        if args.action == "clear":
+            d = jit.cache_dir()
+            n, nbytes = jit.clear_disk(d)
+            print(f"removed {n} file(s), {nbytes / 1e6:.1f} MB of formopt's compiled libraries and build "
+                  f"temporaries from {d} (other files left alone)")
+            print("in-process caches live only inside a running formopt process: nothing to clear here")
+            return EXIT_OK
+        info = jit.disk_info()
+        limit_mb = info["limit_bytes"] / 2 ** 20
+        print(f"disk cache (compiled kernels, formopt.jit): {info['dir']}"
+              + ("" if info["exists"] else " (not created yet)"))
+        print(f"  {info['libraries']} librar{'y' if info['libraries'] == 1 else 'ies'}, {info['bytes'] / 2 ** 20:.1f} MB"
+              f" of a {limit_mb:.0f} MB limit ({jit.MAX_MB_ENV}; least recently used pruned after each build)")
+        if info["temporaries"]:
+            print(f"  {info['temporaries']} build temporar{'y' if info['temporaries'] == 1 else 'ies'}, "
+                  f"{info['temp_bytes'] / 2 ** 20:.1f} MB (a build in progress, or left by a killed one)")
+        print("in-process caches (per process: each formopt process has its own, emptied when it exits):")
+        for name, (_, env, desc) in SPECS.items():
+            print(f"  {name:<11} at most {limit_of(name):>5} entries ({env}): {desc}")
+        return EXIT_OK
+    except OSError as exc:
+        where = f": {one_line(exc.filename, 120)}" if getattr(exc, "filename", None) else ""
+        raise ConfigError(f"cache {args.action}: {exc.strerror or type(exc).__name__}{where}") from None
+
+
 # --------------------------------------------------------------------------- parser
 def build_parser() -> argparse.ArgumentParser:
     ap = _Parser(prog="formopt", description="Spacecraft formation design and optimization.")
@@ -550,6 +584,11 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--no-plots", action="store_true", help="skip the figures")
     sw.add_argument("--retry-failed", action="store_true", help="re-run the cases that did not end ok")
     sw.set_defaults(func=cmd_sweep)
+
+    ca_ = sub.add_parser("cache", help="the compiled-kernel cache on disk: info (location, size, limits) or clear",
+                         parents=[common])
+    ca_.add_argument("action", choices=["info", "clear"])
+    ca_.set_defaults(func=cmd_cache)
     return ap
 
 

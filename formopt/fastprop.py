@@ -98,6 +98,7 @@ import casadi as ca
 import numpy as np
 
 from . import jit
+from .cache import register
 from .elements import Chief
 from .frames import RATES, eci_to_lvlh_batch, lvlh_dcm, lvlh_rate
 from .propagate import Trajectory
@@ -481,7 +482,9 @@ class Kernel:
             return self._out.copy()
 
 
-_KERNELS: dict = {}
+# Kernels by structure, least recently used evicted (formopt.cache: FORMOPT_KERNEL_CACHE, default
+# 32; a kernel holds its compiled Function and output buffers of samples x 6 cols doubles).
+_KERNELS = register("kernel")
 
 
 def kernel(order: int, cols: int, samples: int, steps_per_sample: int, use_jit: bool | None = None,
@@ -490,12 +493,14 @@ def kernel(order: int, cols: int, samples: int, steps_per_sample: int, use_jit: 
     enabled = jit.jit_enabled() if use_jit is None else bool(use_jit)
     key = (order, cols, samples, steps_per_sample, enabled, relative)
     with _LOCK:
-        if key not in _KERNELS:
+        k = _KERNELS.get(key)
+        if k is None:
             fn = build(order, cols, samples, steps_per_sample, relative)
             cfn = jit.compiled(fn, enabled=enabled)
             method = f"sc{order}-compiled" if cfn is not fn else f"sc{order}"
-            _KERNELS[key] = Kernel(cfn, method)
-        return _KERNELS[key]
+            k = Kernel(cfn, method)
+            _KERNELS[key] = k
+        return k
 
 
 def batch_kernel(order: int, cols: int, samples: int, steps_per_sample: int, n_chunks: int,
@@ -503,14 +508,16 @@ def batch_kernel(order: int, cols: int, samples: int, steps_per_sample: int, n_c
     """:func:`kernel` mapped (serially, inside CasADi) over ``n_chunks`` groups of ``cols``
     bodies; p is shared. x0: (6 cols n_chunks); result (n_chunks samples, 6 cols)."""
     base = kernel(order, cols, samples, steps_per_sample, use_jit, relative)
-    key = ("map", id(base.fn), n_chunks)
+    enabled = jit.jit_enabled() if use_jit is None else bool(use_jit)
+    # keyed by the base kernel's structure (not id(base.fn): an evicted base's id can be reused)
+    key = ("map", (order, cols, samples, steps_per_sample, enabled, relative), n_chunks)
     with _LOCK:
-        if key not in _KERNELS:
-            if len(_KERNELS) > 64:
-                _KERNELS.pop(next((k for k in _KERNELS if k[0] == "map"), None), None)
+        k = _KERNELS.get(key)
+        if k is None:
             mapped = base.fn.map(f"{base.fn.name()}_map{n_chunks}", "serial", n_chunks, [1], [])
-            _KERNELS[key] = Kernel(mapped, base.method)
-        return _KERNELS[key]
+            k = Kernel(mapped, base.method)
+            _KERNELS[key] = k
+        return k
 
 
 # --------------------------------------------------------------------------- step count
@@ -670,7 +677,9 @@ TARGET_FRACTION = 0.1     # the estimate is driven below TARGET_FRACTION * tol_k
 MAX_REFINE = 4            # step-count raises per call before giving up (estimate then reported)
 COARSE_SAMPLES = 100      # coarse grid: at most max(COARSE_SAMPLES, 20 K) intervals
 EPS = float(np.finfo(float).eps)
-_STEP_CACHE: dict = {}    # (order, samples, orbits, e, scale class, tol, rate) -> steps per sample
+# (order, samples, orbits, e, scale class, tol, rate) -> steps per sample; least recently used
+# evicted (FORMOPT_STEP_CACHE, default 1024; was cleared whole at 1025 entries)
+_STEP_CACHE = register("steps")
 
 
 def roundoff_bound_km(chief: Chief, orbits: float, total_steps: int) -> float:
@@ -817,8 +826,6 @@ def propagate_truth(chief: Chief, x0_lvlh, orbits: float = 5.0, samples: int = 1
         grow = max(1.25, 1.1 * (err / target) ** (1.0 / EST_ORDER))
         m = _valid_steps(int(math.ceil(m * grow)), samples)
     if steps is None and error_control:
-        if len(_STEP_CACHE) > 1024:
-            _STEP_CACHE.clear()
         _STEP_CACHE[key] = m
     period = _chief_frame(chief, rate)[5]
     t = np.linspace(0.0, orbits * period, samples)

@@ -14,7 +14,16 @@ Caching:
 - the build writes the source and the library under unique temporary names in the cache
   directory and moves the library into place with ``os.replace`` (atomic on POSIX), so two
   processes building the same key at once both succeed and one of the identical files wins;
-- in the process, by key: each distinct Function is loaded once.
+- in the process, by key: each distinct Function is loaded once (at most ``FORMOPT_JIT_CACHE``
+  loaded libraries, default 64, least recently used dropped: :mod:`formopt.cache`);
+- size limit: at most ``FORMOPT_CACHE_MAX_MB`` megabytes (default 500) of libraries; after every
+  build the least recently used libraries are deleted until the rest fit (a load touches its
+  file, so last use is the modification time). Deleting a library another process has loaded
+  is safe on Linux (the mapping stays valid); a process that finds its library deleted between
+  the check and the load rebuilds it. Temporaries left by a killed build (older than
+  ``STALE_TEMP_S``) are removed too. :func:`disk_info` and :func:`clear_disk` back
+  ``formopt cache info|clear``; only files named like formopt's own (:func:`is_own_file`) are
+  ever counted or removed.
 
 Fallback: with no C compiler on ``PATH`` (``$CC``, then ``cc``, ``gcc``, ``clang``), when the
 build fails, or when ``FORMOPT_JIT=0`` is set, ``compiled`` returns ``fn`` itself (CasADi's
@@ -25,18 +34,28 @@ from __future__ import annotations
 import hashlib
 import os
 import platform
+import re
 import shutil
 import subprocess
 import tempfile
+import time
 import warnings
 from collections.abc import Sequence
 from pathlib import Path
 
 import casadi as ca
 
+from .cache import env_int, register
+
 DEFAULT_FLAGS: tuple[str, ...] = ("-O3", "-fPIC", "-shared")
 ENV_SWITCH = "FORMOPT_JIT"
-_LOADED: dict[str, ca.Function] = {}
+MAX_MB_ENV = "FORMOPT_CACHE_MAX_MB"
+DEFAULT_MAX_MB = 500
+STALE_TEMP_S = 3600.0  # a build temporary older than this is left over by a killed process
+KEY_CHARS = 20         # hex digits of the cache key in a file name
+_LIBRARY_RE = re.compile(r"^[A-Za-z0-9_]+_[0-9a-f]{%d}\.so$" % KEY_CHARS)
+_TEMP_RE = re.compile(r"^[A-Za-z0-9_]+_[0-9a-f]{%d}_[A-Za-z0-9_]+\.(c|so\.tmp)$" % KEY_CHARS)
+_LOADED = register("jit")
 _WARNED: set[str] = set()
 
 
@@ -123,15 +142,125 @@ def compiled(fn: ca.Function, flags: Sequence[str] = DEFAULT_FLAGS, enabled: boo
         return fn
     source = c_source(fn)
     key = cache_key(source, compiler, flags)
-    if key in _LOADED:
-        return _LOADED[key]
+    loaded = _LOADED.get(key)
+    if loaded is not None:
+        return loaded
     target = cache_dir() / f"{fn.name()}_{key}.so"
     try:
-        if not target.is_file():
-            build_library(source, target, compiler, flags)
-        out = ca.external(fn.name(), str(target))
+        out = _load_or_build(fn.name(), source, target, compiler, flags)
     except (OSError, RuntimeError) as exc:
         _warn_once(f"compiling {fn.name()} failed ({str(exc).splitlines()[0]})")
         return fn
     _LOADED[key] = out
     return out
+
+
+def _load_or_build(name: str, source: str, target: Path, compiler: str, flags: Sequence[str]) -> ca.Function:
+    """Load ``target`` (touching it: last use), building it first if absent; pruning after a build.
+    If another process pruned the library between the check and the load, build it again."""
+    for attempt in range(2):
+        built = False
+        if not target.is_file():
+            build_library(source, target, compiler, flags)
+            built = True
+        try:
+            os.utime(target)  # last use, for the LRU pruning of the disk cache
+            out = ca.external(name, str(target))
+        except (OSError, RuntimeError):
+            if attempt == 0 and not target.is_file():
+                continue  # removed by a concurrent prune or `formopt cache clear`: rebuild
+            raise
+        if built:
+            prune(keep=target)
+        return out
+    raise RuntimeError(f"{target} vanished twice while loading")  # pragma: no cover
+
+
+# --------------------------------------------------------------------------- disk cache policy
+def max_bytes() -> int:
+    """The disk-cache limit in bytes (``FORMOPT_CACHE_MAX_MB``, default 500 MB; 0: keep only the
+    library just built)."""
+    return env_int(MAX_MB_ENV, DEFAULT_MAX_MB) * 1024 * 1024
+
+
+def is_own_file(name: str) -> bool:
+    """True for the files formopt writes in the cache directory: ``<fn>_<key>.so`` libraries and
+    the ``<fn>_<key>_<random>.c`` / ``.so.tmp`` build temporaries."""
+    return bool(_LIBRARY_RE.match(name) or _TEMP_RE.match(name))
+
+
+def _own_files(directory: Path) -> tuple[list, list]:
+    """([(path, size, last_use)] libraries, [(path, size, mtime)] temporaries) in ``directory``."""
+    libs, temps = [], []
+    try:
+        entries = list(os.scandir(directory))
+    except FileNotFoundError:
+        return libs, temps
+    for e in entries:
+        try:
+            if not e.is_file(follow_symlinks=False):
+                continue
+            st = e.stat(follow_symlinks=False)
+        except FileNotFoundError:  # removed meanwhile by another process
+            continue
+        if _LIBRARY_RE.match(e.name):
+            libs.append((Path(e.path), st.st_size, max(st.st_mtime, st.st_atime)))
+        elif _TEMP_RE.match(e.name):
+            temps.append((Path(e.path), st.st_size, st.st_mtime))
+    return libs, temps
+
+
+def _unlink(path: Path) -> bool:
+    try:
+        path.unlink()
+        return True
+    except FileNotFoundError:
+        return False
+
+
+def prune(directory: Path | None = None, limit_bytes: int | None = None, keep: Path | None = None) -> list[Path]:
+    """Delete the least recently used libraries until the rest fit in ``limit_bytes`` (default
+    :func:`max_bytes`), never ``keep``; and build temporaries older than ``STALE_TEMP_S``.
+    Returns the removed paths."""
+    directory = cache_dir() if directory is None else Path(directory)
+    limit = max_bytes() if limit_bytes is None else int(limit_bytes)
+    libs, temps = _own_files(directory)
+    removed = []
+    now = time.time()
+    for path, _, mtime in temps:
+        if now - mtime > STALE_TEMP_S and _unlink(path):
+            removed.append(path)
+    total = sum(size for _, size, _ in libs)
+    for path, size, _ in sorted(libs, key=lambda t: t[2]):  # least recently used first
+        if total <= limit:
+            break
+        if keep is not None and path == keep:
+            continue
+        if _unlink(path):
+            removed.append(path)
+        total -= size
+    return removed
+
+
+def disk_info(directory: Path | None = None) -> dict:
+    """Location, number and bytes of formopt's libraries (and build temporaries), and the limit."""
+    directory = cache_dir() if directory is None else Path(directory)
+    libs, temps = _own_files(directory)
+    return {"dir": str(directory), "exists": directory.is_dir(), "libraries": len(libs),
+            "bytes": sum(s for _, s, _ in libs), "temporaries": len(temps), "temp_bytes": sum(s for _, s, _ in temps),
+            "limit_bytes": max_bytes()}
+
+
+def clear_disk(directory: Path | None = None, min_temp_age_s: float = 60.0) -> tuple[int, int]:
+    """Remove formopt's libraries and build temporaries (not one written in the last
+    ``min_temp_age_s`` seconds: a build in progress) from the cache directory; nothing else.
+    Returns (files removed, bytes removed)."""
+    directory = cache_dir() if directory is None else Path(directory)
+    libs, temps = _own_files(directory)
+    now = time.time()
+    n = nbytes = 0
+    for path, size, mtime in libs + [t for t in temps if now - t[2] >= min_temp_age_s]:
+        if _unlink(path):
+            n += 1
+            nbytes += size
+    return n, nbytes

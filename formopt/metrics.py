@@ -24,7 +24,9 @@ Every function is pure (numpy). Definitions, stated with each output:
 from __future__ import annotations
 
 import numpy as np
-from scipy.interpolate import CubicHermiteSpline, CubicSpline
+
+# scipy.interpolate (about 1 s to import) is imported inside the functions that use it, so
+# `import formopt.cli` stays fast for commands that never interpolate.
 
 DRIFT_DEFINITIONS = {
     "mean_y": "least-squares slope of the per-orbit time mean of y vs orbit index (secular drift)",
@@ -73,6 +75,8 @@ def periodic_reference(t: np.ndarray, lvlh: np.ndarray, period: float) -> np.nda
         raise ValueError("periodic_reference needs at least one full orbit of samples")
     m = int(np.searchsorted(t, period * (1 - 1e-12))) + 1  # samples up to and including the first at/after T
     tt, keep = np.unique(t[:m], return_index=True)
+    from scipy.interpolate import CubicHermiteSpline
+
     spline = CubicHermiteSpline(tt, lvlh[:m][keep, :3], lvlh[:m][keep, 3:], axis=0)
     gap = spline(period) - spline(0.0)
     tau = np.mod(t, period)
@@ -98,6 +102,8 @@ def aligned(t: np.ndarray, period: float) -> bool:
 
 
 def _interpolant(t: np.ndarray, y: np.ndarray, dy: np.ndarray | None):
+    from scipy.interpolate import CubicHermiteSpline, CubicSpline
+
     t = np.asarray(t, float)
     tt, keep = np.unique(t, return_index=True)
     if dy is not None:

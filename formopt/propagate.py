@@ -33,6 +33,7 @@ from typing import Optional
 import casadi as ca
 import numpy as np
 
+from .cache import register
 from .elements import Chief, M_from_f, f_from_M
 from .frames import lvlh_to_th
 from .models import Model
@@ -42,7 +43,9 @@ DEFAULT_ATOL = 1e-13
 DEFAULT_TOL_KM = 1e-6      # truth: target max relative-position error (1 mm)
 CVODES_CHECK_FACTOR = 10.0  # the cvodes error estimate: a second run at 10x the tolerances
 METHODS = ("auto", "fast", "integrate", "cvodes", "analytic")
-_INTEGRATORS: dict = {}
+# cvodes integrators by (model, outputs, tolerances), least recently used evicted
+# (formopt.cache: FORMOPT_INTEGRATOR_CACHE, default 256; was insertion-order eviction at 257)
+_INTEGRATORS = register("integrator")
 
 
 @dataclass
@@ -92,10 +95,9 @@ def integrator(model: Model, n_out, rtol: float = DEFAULT_RTOL, atol: float = DE
     else:
         grid = np.asarray(n_out, float)
         key = (id(model), grid.tobytes(), rtol, atol)
-    if key in _INTEGRATORS:
-        return _INTEGRATORS[key]
-    if len(_INTEGRATORS) > 256:
-        _INTEGRATORS.pop(next(iter(_INTEGRATORS)))
+    cached = _INTEGRATORS.get(key)
+    if cached is not None:
+        return cached
     x = ca.SX.sym("x", model.nx)
     p = ca.SX.sym("p", model.np)
     u = ca.SX.sym("u", 3)

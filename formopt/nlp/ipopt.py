@@ -11,7 +11,8 @@ Solver settings live in ``configs/solver_<name>.yaml`` (found through
 vector p, objective f, constraints g) and is called many times with new parameter values,
 bounds and warm starts. :func:`cached_solver` keeps one solver per structural key, so solving the
 same problem type for several deputies (or again for the analytical comparison) reuses the
-build; the NLPs of :mod:`formopt.nlp.shooting` and :mod:`formopt.nlp.keeping` take the chief and
+build (at most ``FORMOPT_NLP_CACHE`` solvers, default 4, least recently used evicted:
+:mod:`formopt.cache`); the NLPs of :mod:`formopt.nlp.shooting` and :mod:`formopt.nlp.keeping` take the chief and
 the formation scale as parameters, so their keys hold only the structure and one build serves
 a whole sweep over chiefs. :func:`build_count` counts nlpsol builds (all, cached or not) and
 :func:`cache_size` the cached solvers, to check reuse. A solve returns a :class:`SolveResult` whose ``success`` is true only if Ipopt reported
@@ -29,13 +30,16 @@ from typing import Optional
 import casadi as ca
 import numpy as np
 
+from ..cache import register
 from ..constants import ConfigError, configs_dir
 from ..io import load_yaml
 
 DEFAULT_SOLVER = "solver_ipopt"
 SUCCESS_STATUSES = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 _CONFIG_KEYS = {"name", "expand", "ipopt", "feas_tol", "description"}
-_SOLVERS: dict = {}
+# built solvers by structural key, least recently used evicted (formopt.cache: FORMOPT_NLP_CACHE,
+# default 4: a shooting solver of the shipped problems holds 80-90 MB, notes/caches.md)
+_SOLVERS = register("nlp")
 _BUILDS = [0]  # nlpsol builds in this process (NLPSolver instances)
 PRINT_LEVEL_ENV = "FORMOPT_IPOPT_PRINT_LEVEL"  # overrides ipopt.print_level when set (CLI --verbose)
 
@@ -174,13 +178,21 @@ def cached_solver(key, builder) -> NLPSolver:
     """One :class:`NLPSolver` per structural ``key``; ``builder()`` makes it the first time.
     (The print-level override is part of the key: a verbose run gets its own build.)"""
     key = (key, os.environ.get(PRINT_LEVEL_ENV))
-    if key not in _SOLVERS:
-        _SOLVERS[key] = builder()
-    return _SOLVERS[key]
+    solver = _SOLVERS.get(key)
+    if solver is None:  # (built outside the cache's lock: a build takes seconds)
+        solver = builder()
+        _SOLVERS[key] = solver  # may evict the least recently used solver (FORMOPT_NLP_CACHE)
+    return solver
 
 
 def clear_cache() -> None:
+    """Drop every cached solver (the next request rebuilds)."""
     _SOLVERS.clear()
+
+
+def set_cache_limit(n: Optional[int]) -> None:
+    """At most ``n`` cached solvers (None: ``FORMOPT_NLP_CACHE`` or the default, 4)."""
+    _SOLVERS.set_limit(n)
 
 
 def build_count() -> int:
@@ -194,4 +206,4 @@ def cache_size() -> int:
 
 
 __all__ = ["SolverConfig", "load_solver_config", "NLPSolver", "SolveResult", "cached_solver", "clear_cache",
-           "build_count", "cache_size", "DEFAULT_SOLVER"]
+           "set_cache_limit", "build_count", "cache_size", "DEFAULT_SOLVER"]
