@@ -39,6 +39,7 @@ from formopt.frames import eci_to_lvlh_batch, gravity_accel, lvlh_to_eci
 from formopt.models import get_model
 from formopt.problem import load_problem
 from formopt.propagate import integrate, propagate
+from formopt.reference import equal_a_pair, reference_lvlh, taylor_system
 
 try:
     import heyoka as hy
@@ -107,38 +108,12 @@ def stacked_rhs(body, n_bodies):
 
 
 def heyoka_sys(body, fp=None):
-    mu, re, j2 = body.mu, body.re, body.j2
-    if fp is not None:
-        mu, re, j2 = (hy.expression(fp(v)) for v in (mu, re, j2))
-    vs = hy.make_vars(*[f"x{i}" for i in range(12)])
-    eqs = []
-    for b in (0, 6):
-        x, y, z, vx, vy, vz = vs[b:b + 6]
-        r2 = x * x + y * y + z * z
-        r = hy.sqrt(r2)
-        z2 = 5.0 * z * z / r2
-        k = -1.5 * mu * j2 * re**2 / r**5
-        eqs += [(x, vx), (y, vy), (z, vz), (vx, -mu * x / r**3 + k * x * (1.0 - z2)),
-                (vy, -mu * y / r**3 + k * y * (1.0 - z2)), (vz, -mu * z / r**3 + k * z * (3.0 - z2))]
-    return eqs
+    return taylor_system(body, fp)  # formopt.reference: the one heyoka two-body + J2 system
 
 
 def ld_reference(ch, x0_lvlh, grid):
-    """LVLH relative states from heyoka in long double (tol 1e-19); the deputy's offset from the
-    chief is added in long double (no float64 rounding of r_c + rho in the reference)."""
-    from formopt.frames import lvlh_dcm, lvlh_rate
-
-    C = lvlh_dcm(ch.r, ch.v)
-    w = lvlh_rate(ch.r, ch.v, ch.body, "exact")
-    rho, drho = np.asarray(x0_lvlh[:3], float), np.asarray(x0_lvlh[3:], float)
-    off = np.r_[C.T @ rho, C.T @ (drho + np.cross(w, rho))]
-    xc = np.array(np.r_[ch.r, ch.v], dtype=np.longdouble)
-    X0 = np.concatenate([xc, xc + np.array(off, dtype=np.longdouble)])
-    ta = hy.taylor_adaptive(heyoka_sys(ch.body, np.longdouble), X0, tol=np.longdouble(1e-19),
-                            fp_type=np.longdouble, compact_mode=True)
-    X = ta.propagate_grid(np.array(grid, dtype=np.longdouble))[5]
-    Xc = np.array(X[:, :6], float)
-    return eci_to_lvlh_batch(Xc, Xc + np.array(X[:, 6:] - X[:, :6], float), ch.body)
+    """LVLH relative states from heyoka in long double (tol 1e-19), formopt.reference."""
+    return reference_lvlh(ch, x0_lvlh, grid)
 
 
 def loosest(tols, err_of, limit=1 * MM):
@@ -285,17 +260,8 @@ def single(P, orbits, samples, repeat):
 
 # --------------------------------------------------------------------------- (c) long spans
 def pair(e, rp=7000.0, sep_km=3.0):
-    """Chief of perigee radius rp (epoch at perigee) and an equal-a deputy (tests/test_truth_reference.py)."""
-    from formopt.constants import load_body
-    from formopt.elements import Chief, Elements
-    from formopt.frames import eci_to_lvlh
-
-    body = load_body("earth_jgm2")
-    a = rp / (1.0 - e)
-    ch = Chief.from_elements(body, Elements(a, e, np.radians(50.0), 0.3, 0.7, 0.0))
-    d = sep_km / rp
-    dep = Chief.from_elements(body, Elements(a, e, np.radians(50.0) + 0.6 * d, 0.3 + 0.3 * d, 0.7 + 0.5 * d, -0.5 * d))
-    return ch, np.asarray(eci_to_lvlh(ch.r, ch.v, dep.r, dep.v, body, "exact"), float)
+    """Chief of perigee radius rp (epoch at perigee) and an equal-a deputy (formopt.reference)."""
+    return equal_a_pair(e, rp, sep_km)
 
 
 def long_spans(P, repeat):

@@ -14,64 +14,21 @@ LEO pair over 30 days (slow).
 import numpy as np
 import pytest
 
-from formopt.constants import load_body
-from formopt.elements import Chief, Elements
-from formopt.frames import eci_to_lvlh, eci_to_lvlh_batch, lvlh_dcm, lvlh_rate
 from formopt.models import get_model
 from formopt.propagate import propagate
 
 hy = pytest.importorskip("heyoka")
+from formopt import reference as _ref  # noqa: E402  (after the skip: heyoka is optional)
 
 MM = 1e-6  # km
-LD = np.longdouble
-_TA: dict = {}
-
-
-def heyoka_system(body):
-    """Two-body + J2 (Ginn Eq. 3.20 + 3.5) for chief (x0..x5) and deputy (x6..x11), long double."""
-    mu, re, j2 = (hy.expression(LD(v)) for v in (body.mu, body.re, body.j2))
-    vs = hy.make_vars(*[f"x{i}" for i in range(12)])
-    eqs = []
-    for b in (0, 6):
-        x, y, z, vx, vy, vz = vs[b:b + 6]
-        r2 = x * x + y * y + z * z
-        r = hy.sqrt(r2)
-        z2 = 5.0 * z * z / r2
-        k = -1.5 * mu * j2 * re**2 / r**5
-        eqs += [(x, vx), (y, vy), (z, vz), (vx, -mu * x / r**3 + k * x * (1.0 - z2)),
-                (vy, -mu * y / r**3 + k * y * (1.0 - z2)), (vz, -mu * z / r**3 + k * z * (3.0 - z2))]
-    return eqs
 
 
 def reference_lvlh(chief, x0_lvlh, t, rate="exact"):
-    """LVLH relative states at the times t from the long-double Taylor reference."""
-    C = lvlh_dcm(chief.r, chief.v)
-    w = lvlh_rate(chief.r, chief.v, chief.body, rate)
-    rho, drho = np.asarray(x0_lvlh[:3], float), np.asarray(x0_lvlh[3:], float)
-    off = np.r_[C.T @ rho, C.T @ (drho + np.cross(w, rho))]
-    xc = np.array(np.r_[chief.r, chief.v], dtype=LD)
-    X0 = np.concatenate([xc, xc + np.array(off, dtype=LD)])
-    key = chief.body
-    if key not in _TA:
-        _TA[key] = hy.taylor_adaptive(heyoka_system(chief.body), X0, tol=LD(1e-19), fp_type=LD, compact_mode=True)
-    ta = _TA[key]
-    ta.time = LD(0.0)
-    ta.state[:] = X0
-    X = ta.propagate_grid(np.array(t, dtype=LD))[5]
-    Xc = np.array(X[:, :6], float)
-    rel = np.array(X[:, 6:] - X[:, :6], float)
-    return eci_to_lvlh_batch(Xc, Xc + rel, chief.body, rate)
+    return _ref.reference_lvlh(chief, x0_lvlh, t, rate)
 
 
 def pair(e, rp=7000.0, sep_km=3.0):
-    """A chief of perigee radius rp (epoch at perigee) and a deputy of the same a and e with
-    small inclination / node / argument / anomaly offsets (no two-body drift)."""
-    body = load_body("earth_jgm2")
-    a = rp / (1.0 - e)
-    ch = Chief.from_elements(body, Elements(a, e, np.radians(50.0), 0.3, 0.7, 0.0))
-    d = sep_km / rp
-    dep = Chief.from_elements(body, Elements(a, e, np.radians(50.0) + 0.6 * d, 0.3 + 0.3 * d, 0.7 + 0.5 * d, -0.5 * d))
-    return ch, np.asarray(eci_to_lvlh(ch.r, ch.v, dep.r, dep.v, body, "exact"), float)
+    return _ref.equal_a_pair(e, rp, sep_km)
 
 
 def check(chief, x0, orbits, samples_per_orbit):
