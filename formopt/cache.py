@@ -71,6 +71,7 @@ class LRUCache:
         self.hits = 0
         self.misses = 0
         self.evictions = 0
+        self.on_evict: Optional[Callable[[], None]] = None  # called (outside the lock) after evictions
 
     # ------------------------------------------------------------------ limit
     @property
@@ -86,12 +87,22 @@ class LRUCache:
             raise ValueError(f"cache limit must be an integer >= 0, got {n!r}")
         with self._lock:
             self._fixed = None if n is None else int(n)
-            self._shrink(self.limit)
+            gone = self._shrink(self.limit)
+        self._evicted(gone)
 
-    def _shrink(self, limit: int) -> None:
+    def _shrink(self, limit: int) -> list:
+        """Evict down to ``limit``; returns the evicted values (freed when the caller drops them)."""
+        out = []
         while len(self._data) > limit:
-            self._data.popitem(last=False)
+            out.append(self._data.popitem(last=False)[1])
             self.evictions += 1
+        return out
+
+    def _evicted(self, values: list) -> None:
+        if values:
+            values.clear()  # the last references: the entries are freed here
+            if self.on_evict is not None:
+                self.on_evict()
 
     # ------------------------------------------------------------------ mapping
     def get(self, key: Hashable, default: Any = None) -> Any:
@@ -117,7 +128,8 @@ class LRUCache:
                 return
             self._data[key] = value
             self._data.move_to_end(key)
-            self._shrink(limit)
+            gone = self._shrink(limit)
+        self._evicted(gone)
 
     def __contains__(self, key: Hashable) -> bool:
         with self._lock:
@@ -182,6 +194,26 @@ def limit_of(name: str) -> int:
     return env_int(env, default)
 
 
+def release_memory() -> None:
+    """Return freed heap memory to the operating system (glibc ``malloc_trim(0)``; a no-op
+    elsewhere). Called after a solver is evicted: without it an evicted 85 MB solver's memory
+    stays in the allocator's arenas, fragmented, and the resident size creeps up (notes/caches.md)."""
+    global _TRIM
+    if _TRIM is None:
+        _TRIM = False
+        try:
+            import ctypes
+
+            _TRIM = ctypes.CDLL("libc.so.6").malloc_trim
+        except (OSError, AttributeError):
+            pass
+    if _TRIM:
+        _TRIM(0)
+
+
+_TRIM = None
+
+
 def clear_memory() -> None:
     """Empty every in-process cache of this process."""
     for c in CACHES.values():
@@ -192,4 +224,4 @@ def memory_info() -> list[dict]:
     return [c.info() for c in CACHES.values()]
 
 
-__all__ = ["LRUCache", "CACHES", "SPECS", "register", "limit_of", "clear_memory", "memory_info", "env_int"]
+__all__ = ["LRUCache", "CACHES", "SPECS", "register", "limit_of", "clear_memory", "memory_info", "env_int", "release_memory"]

@@ -76,6 +76,18 @@ def test_lru_order_and_limit():
         c.set_limit(-1)
 
 
+def test_on_evict_called_after_each_eviction():
+    c = LRUCache("t", 2, "FORMOPT_TEST_CACHE_UNUSED", "test")
+    calls = []
+    c.on_evict = lambda: calls.append(len(c))
+    c[1], c[2] = 1, 2
+    assert calls == []
+    c[3] = 3
+    assert calls == [2] and c.keys() == [2, 3]
+    assert ipopt._SOLVERS.on_evict is cache.release_memory
+    cache.release_memory()  # (glibc malloc_trim, or nothing): must not fail
+
+
 def test_limit_from_environment(monkeypatch):
     c = LRUCache("t", 5, "FORMOPT_TEST_CACHE_LIMIT", "test")
     assert c.limit == 5

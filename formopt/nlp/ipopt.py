@@ -30,7 +30,7 @@ from typing import Optional
 import casadi as ca
 import numpy as np
 
-from ..cache import register
+from ..cache import register, release_memory
 from ..constants import ConfigError, configs_dir
 from ..io import load_yaml
 
@@ -40,6 +40,7 @@ _CONFIG_KEYS = {"name", "expand", "ipopt", "feas_tol", "description"}
 # built solvers by structural key, least recently used evicted (formopt.cache: FORMOPT_NLP_CACHE,
 # default 4: a shooting solver of the shipped problems holds 80-90 MB, notes/caches.md)
 _SOLVERS = register("nlp")
+_SOLVERS.on_evict = release_memory  # an evicted solver's memory goes back to the OS (malloc_trim)
 _BUILDS = [0]  # nlpsol builds in this process (NLPSolver instances)
 PRINT_LEVEL_ENV = "FORMOPT_IPOPT_PRINT_LEVEL"  # overrides ipopt.print_level when set (CLI --verbose)
 
