@@ -16,6 +16,8 @@ kernel         fast-propagator kernels      32      ``FORMOPT_KERNEL_CACHE``
 steps          fast-propagator step counts  1024    ``FORMOPT_STEP_CACHE``
 jit            loaded compiled libraries    64      ``FORMOPT_JIT_CACHE``
                (:mod:`formopt.jit`)
+chief          chief-alone cvodes           64      ``FORMOPT_CHIEF_CACHE``
+               integrators (:mod:`formopt.periods`, once it registers)
 ============== ============================ ======= =========================================
 
 The defaults come from the memory measured per entry (notes/caches.md, bench/bench_cache.py): a
@@ -175,6 +177,7 @@ SPECS: dict[str, tuple[int, str, str]] = {
     "kernel": (32, "FORMOPT_KERNEL_CACHE", "fast-propagator kernels (formopt.fastprop)"),
     "steps": (1024, "FORMOPT_STEP_CACHE", "fast-propagator step counts (formopt.fastprop)"),
     "jit": (64, "FORMOPT_JIT_CACHE", "loaded compiled libraries (formopt.jit)"),
+    "chief": (64, "FORMOPT_CHIEF_CACHE", "chief-alone cvodes integrators (formopt.periods)"),
 }
 CACHES: dict[str, LRUCache] = {}
 

@@ -104,7 +104,7 @@ def test_every_growing_cache_is_registered_and_bounded():
     import formopt.fastprop  # noqa: F401
     import formopt.propagate  # noqa: F401
 
-    assert set(cache.SPECS) == set(cache.CACHES) == {"nlp", "chain", "integrator", "kernel", "steps", "jit"}
+    assert {"nlp", "chain", "integrator", "kernel", "steps", "jit"} <= set(cache.CACHES) <= set(cache.SPECS)
     for name in cache.SPECS:
         assert 0 < cache.limit_of(name) <= 1024
 
