@@ -45,6 +45,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from .cache import register
 from .elements import TWO_PI, Chief
 
 PERIGEE_E_MIN = 0.01
@@ -59,7 +60,7 @@ SAMPLES_PER_ORBIT = 64
 DEF_ANOMALISTIC = "anomalistic (perigee to perigee in truth)"
 DEF_OSCULATING = "osculating Keplerian at epoch"
 
-_INTEGRATORS: dict = {}
+_INTEGRATORS = register("chief")  # bounded LRU (formopt.cache)
 _CACHE: dict = {}
 
 
@@ -114,14 +115,16 @@ def model_has_j2(name: str) -> bool:
 def _chief_integrator(n_out: int) -> ca.Function:
     """cvodes integrator of the chief alone, two-body + J2 (Ginn Eq. 3.30-3.31 / book Eq. 4.97),
     on tau in [0, 1] with the span S as a parameter: p = [mu, Re, J2, S]; n_out uniform outputs."""
-    if n_out not in _INTEGRATORS:
+    fn = _INTEGRATORS.get(n_out)
+    if fn is None:
         x = ca.SX.sym("x", 6)
         p = ca.SX.sym("p", 4)
         ode = p[3] * ca.vertcat(x[3:], _accel_sx(x[:3], p[0], p[1], p[2]))
         opts = {"abstol": CHIEF_RTOL, "reltol": CHIEF_RTOL, "max_num_steps": 500000, "linear_multistep_method": "adams"}
-        _INTEGRATORS[n_out] = ca.integrator(f"chief_j2_{n_out}", "cvodes", {"x": x, "p": p, "ode": ode}, 0.0,
-                                            list(np.linspace(0.0, 1.0, n_out)[1:]), opts)
-    return _INTEGRATORS[n_out]
+        fn = ca.integrator(f"chief_j2_{n_out}", "cvodes", {"x": x, "p": p, "ode": ode}, 0.0,
+                           list(np.linspace(0.0, 1.0, n_out)[1:]), opts)
+        _INTEGRATORS[n_out] = fn
+    return fn
 
 
 def _accel_sx(r, mu, re, j2):

@@ -17,7 +17,8 @@ from formopt.design import solve_problem
 from formopt.elements import Chief, Elements
 from formopt.frames import eci_to_lvlh, lvlh_to_eci, lvlh_to_th, th_to_lvlh
 from formopt.metrics import energy_mismatch
-from formopt.models import get_model
+from formopt.corrections import apply
+from formopt.models import DEFAULT_WARM_START, get_model
 from formopt.nlp.lvlh_sx import ModelMaps, eci_to_lvlh_sx, lvlh_to_eci_sx, lvlh_to_th_sx, th_to_lvlh_sx
 from formopt.nlp.shooting import ShootingNLP, shooting_solver
 from formopt.problem import load_problem
@@ -148,8 +149,15 @@ def test_ginn_deputies_truth_shooting_removes_drift():
     for d in doc["deputies"]:
         assert d["truth"]["verify_orbits"] == 30
         assert abs(d["truth"]["along_track_drift_m_per_orbit"]) < 0.05
-        assert abs(d["analytical"]["truth"]["along_track_drift_m_per_orbit"]) > 100.0
-        assert d["truth"]["passed"] and not d["analytical"]["truth"]["passed"]
+        # the analytical warm start (the truth default, sengupta) flown in truth on its own: tens of
+        # m/orbit (deputy 1 -97.5, deputy 2 +121.9), far outside the 5 cm/orbit the design meets
+        a = d["analytical"]
+        assert a["method"] == DEFAULT_WARM_START["truth"]
+        x = apply(a["method"], problem.chief, np.asarray(d["given_lvlh"])).after
+        _, ma = verify_in_truth(problem.chief, x, 30)
+        assert a["truth"]["along_track_drift_m_per_orbit"] == pytest.approx(ma["along_track_drift_m_per_orbit"], rel=1e-3)
+        assert abs(a["truth"]["along_track_drift_m_per_orbit"]) > 90.0
+        assert d["truth"]["passed"] and not a["truth"]["passed"]
         assert d["initial_lvlh"][:3] == pytest.approx(d["given_lvlh"][:3], abs=0)  # positions held
     # about -8.6 mm/s along-track for deputy 1 (the HCW ICs carry too much along-track speed)
     dv1 = doc["deputies"][0]["impulses"][0]["dv_mps"]
