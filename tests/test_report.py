@@ -5,7 +5,6 @@ from pathlib import Path
 
 import jsonschema
 import numpy as np
-import pytest
 from matplotlib.image import imread
 
 from formopt.cli import main
