@@ -193,26 +193,37 @@ def _rename_first_order(pred: dict, model: str) -> None:
     del pred["drift_before_m_per_orbit"]
 
 
-def _ss2(chief: Chief, x):
-    """``ss``, then the O(eps) along-track correction derived for the relative ``ss2`` (no J2 forcing)."""
-    from .ss2 import ss2_correction, ss2_drift_rate, ss2_offset_acceleration
+def _second_order(name: str, chief: Chief, x_h, include_j2_terms: bool):
+    """The O(eps) along-track correction of the bounded first-order state ``x_h`` (Ginn Eq.
+    5.28-5.38, App. D) in ss2 (``include_j2_terms`` False) or ss2_mean (True): the correction and
+    its predicted figures (the first-order state's drift in that model, 0 after)."""
+    from .ss2 import ss2_correction, ss2_drift_rate
 
-    xh, pred = _ss(chief, x)
     c = _ss_consts(chief)
     th0 = chief.elements.u
+    mu, a = chief.body.mu, chief.a
     try:
-        sc = ss2_correction(xh, c, th0, chief.body.mu, chief.a, include_j2_terms=False)
+        sc = ss2_correction(x_h, c, th0, mu, a, include_j2_terms=include_j2_terms)
     except ValueError as exc:
-        raise CorrectionError(f"ss2: {exc}") from None
-    T = chief.period * 1e3
-    d_h = ss2_drift_rate(xh, c, chief.body.mu, chief.a, th0, 0.0, include_j2_terms=False) * T
-    F_y = ss2_offset_acceleration(xh, c, chief.body.mu, chief.a, th0, include_j2_terms=False)
+        raise CorrectionError(f"{name}: {exc}") from None
+    d_h = ss2_drift_rate(x_h, c, mu, a, th0, 0.0, include_j2_terms=include_j2_terms) * chief.period * 1e3
+    pred = {"eps_1_per_km_s2": sc.eps, "ydot_p0": sc.ydot_p0, "second_order_dvy_mps": sc.eps * sc.ydot_p0 * 1e3,
+            "j2_periodic_terms_in_forcing": include_j2_terms,
+            "drift_of_first_order_state_m_per_orbit": d_h,  # O(eps): the first-order state flown in the model
+            "drift_after_m_per_orbit": 0.0}  # O(eps) drift removed
+    return sc, c, pred
+
+
+def _ss2(chief: Chief, x):
+    """``ss``, then the O(eps) along-track correction derived for the relative ``ss2`` (no J2 forcing)."""
+    from .ss2 import ss2_offset_acceleration
+
+    xh, pred = _ss(chief, x)
+    sc, c, so = _second_order("ss2", chief, xh, False)
+    F_y = ss2_offset_acceleration(xh, c, chief.body.mu, chief.a, chief.elements.u, include_j2_terms=False)
     q = (5.0 * c.s + 3.0) / (c.s - 1.0)
-    pred.update({"eps_1_per_km_s2": sc.eps, "ydot_p0": sc.ydot_p0, "second_order_dvy_mps": sc.eps * sc.ydot_p0 * 1e3,
-                 "j2_periodic_terms_in_forcing": False,
-                 "drift_of_first_order_state_m_per_orbit": d_h,  # O(eps): the ss-corrected state flown in ss2
-                 "drift_after_m_per_orbit": 0.0,  # O(eps) drift removed; O(eps^2) growth below
-                 "offset_along_track_accel_km_s2": F_y,
+    pred.update(so)
+    pred.update({"offset_along_track_accel_km_s2": F_y,  # O(eps^2) growth of an along-track offset
                  "drift_growth_m_per_orbit_per_orbit": 0.5 * q * F_y * chief.period**2 * 1e3})
     _rename_first_order(pred, "ss")  # the linear values are not the ss2 drift of an unbounded state
     return sc.ics, pred
@@ -222,22 +233,11 @@ def _ss2_mean(chief: Chief, x):
     """Ginn Eq. 5.28-5.38 / App. D / D.25 (errata applied): Example 5's state (``ss_mean``) plus the
     O(eps) correction with the alpha_2 / beta_2 J2 terms, bounded in the forced Eq. 5.27 (``ss2_mean``)."""
     from ..models.ss_solution import ss_j2_periodic
-    from .ss2 import ss2_correction, ss2_drift_rate
 
     xb, pred = _ss_mean(chief, x)
-    c = _ss_consts(chief)
-    th0 = chief.elements.u
-    x_h0 = xb - ss_j2_periodic(0.0, c, th0)  # the homogeneous (bounded, centred) part of Eq. 5.21's motion
-    try:
-        sc = ss2_correction(x_h0, c, th0, chief.body.mu, chief.a, include_j2_terms=True)
-    except ValueError as exc:
-        raise CorrectionError(f"ss2_mean: {exc}") from None
-    T = chief.period * 1e3
-    d_h = ss2_drift_rate(x_h0, c, chief.body.mu, chief.a, th0, 0.0, include_j2_terms=True) * T
-    pred.update({"eps_1_per_km_s2": sc.eps, "ydot_p0": sc.ydot_p0, "second_order_dvy_mps": sc.eps * sc.ydot_p0 * 1e3,
-                 "j2_periodic_terms_in_forcing": True,
-                 "drift_of_first_order_state_m_per_orbit": d_h,
-                 "drift_after_m_per_orbit": 0.0})
+    x_h0 = xb - ss_j2_periodic(0.0, _ss_consts(chief), chief.elements.u)  # the homogeneous (bounded, centred) part
+    sc, _c, so = _second_order("ss2_mean", chief, x_h0, True)
+    pred.update(so)
     _rename_first_order(pred, "ss_mean")
     return sc.ics_mean_orbit, pred
 
