@@ -289,8 +289,9 @@ def test_chunk_kernels_found_on_disk_by_name_without_building(ginn, monkeypatch)
     assert np.array_equal(a.state, b.state) and b.method == a.method
     stamp = fastprop.code_stamp()
     libs = sorted(jit.cache_dir().glob(f"sc10r_start_c2_{stamp}_*.so"))
-    assert len(libs) == 1
-    libs[0].unlink()
+    assert libs   # (an earlier test in the same cache may have left a second key of this name)
+    for lib in libs:
+        lib.unlink()
     fastprop._KERNELS.clear()
     jit._LOADED.clear()   # (a new process: jit's in-process cache would still hold the library)
     c = fastprop.propagate_truth(chief, x, 1, 51, engine="chunk")
