@@ -66,6 +66,8 @@ def f_from_E(E: float, e: float) -> float:
 
 
 def M_from_E(E: float, e: float) -> float:
+    """Mean anomaly M = E - e sin E (rad) from the eccentric anomaly E (rad) and eccentricity e
+    (Kepler's equation, Sengupta Eq. 37); continuous in E."""
     return float(E - e * np.sin(E))
 
 
@@ -98,6 +100,7 @@ class Elements:
 
     @property
     def p(self) -> float:
+        """Semi-latus rectum p = a (1 - e^2) (km)."""
         return self.a * (1.0 - self.e**2)
 
     @property
@@ -191,23 +194,29 @@ class Chief:
 
     @staticmethod
     def from_elements(body: Body, el: Elements) -> "Chief":
+        """The chief of a body (:class:`formopt.constants.Body`) at osculating elements ``el``
+        (km, rad) at the epoch."""
         r, v = coe_to_rv(el, body.mu)
         return Chief(body, r, v)
 
     @staticmethod
     def from_eci(body: Body, r, v) -> "Chief":
+        """The chief of a body at the ECI state r [3] (km), v [3] (km/s) at the epoch (copied)."""
         return Chief(body, np.asarray(r, float).copy(), np.asarray(v, float).copy())
 
     @cached_property
     def elements(self) -> Elements:
+        """Osculating classical elements at the epoch (km, rad; computed once)."""
         return rv_to_coe(self.r, self.v, self.body.mu)
 
     @property
     def a(self) -> float:
+        """Osculating semi-major axis at the epoch (km)."""
         return self.elements.a
 
     @property
     def e(self) -> float:
+        """Osculating eccentricity at the epoch."""
         return self.elements.e
 
     @property
@@ -224,14 +233,17 @@ class Chief:
 
     @property
     def r_norm(self) -> float:
+        """Distance |r| from the body's centre at the epoch (km)."""
         return float(np.linalg.norm(self.r))
 
     @property
     def h(self) -> float:
+        """Specific angular momentum |r x v| at the epoch (km^2/s)."""
         return float(np.linalg.norm(np.cross(self.r, self.v)))
 
     @property
     def energy(self) -> float:
+        """Specific two-body orbital energy v^2/2 - mu/|r| at the epoch (km^2/s^2; no J2 term)."""
         return orbital_energy(self.r, self.v, self.body.mu)
 
     def validate(self, where: str = "chief") -> None:

@@ -49,6 +49,8 @@ def _clean(obj):
 
 
 def to_json(obj) -> str:
+    """``obj`` as indented JSON text: numpy values as Python numbers and lists, NaN and inf as
+    null, typed results (``to_dict()``) as their document."""
     return json.dumps(_clean(obj), indent=2, allow_nan=False)
 
 

@@ -84,6 +84,7 @@ def _trapz(y, x):
 
 
 def cumulative_trapz(y: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Running trapezoidal integral of y over x (same length as y, 0 at x[0]; unit of y times x)."""
     out = np.zeros_like(np.asarray(y, float))
     out[1:] = np.cumsum(0.5 * (y[1:] + y[:-1]) * np.diff(x))
     return out

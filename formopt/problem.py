@@ -67,6 +67,8 @@ class Deputy:
     th_params: Optional[tuple] = None  # (rho1, rho2, rho3, alpha, beta) [-, rad] when given by th_geometry
 
     def eci(self, chief: Chief, rate: str = "exact") -> tuple[np.ndarray, np.ndarray]:
+        """The deputy's ECI state (r km, v km/s) at the epoch about ``chief``; an LVLH state is
+        mapped with the frame rate ``rate`` (``exact`` or ``ginn``), an ECI one returned as given."""
         if self.frame == "eci":
             return self.r_km.copy(), self.v_kms.copy()
         return lvlh_to_eci(chief.r, chief.v, self.lvlh, chief.body, rate)
@@ -74,6 +76,8 @@ class Deputy:
 
 @dataclass
 class PropagateSpec:
+    """The ``propagate:`` section: the model, the span in chief orbits and the samples per orbit."""
+
     model: str = "truth"
     orbits: float = 5.0
     samples: int = 200  # per chief orbit
@@ -81,6 +85,10 @@ class PropagateSpec:
 
 @dataclass
 class Problem:
+    """A parsed, validated problem file (``load_problem`` / ``problem_from_mapping``): the body, the
+    chief, the deputies (LVLH at the epoch), the frame rate, the ``propagate:`` defaults, the other
+    sections as raw mappings (``sections``), the source path and the raw mapping."""
+
     name: str
     body: Body
     chief: Chief
@@ -93,6 +101,7 @@ class Problem:
     raw: dict = field(default_factory=dict)
 
     def deputy(self, name: str) -> Deputy:
+        """The deputy called ``name`` (KeyError if there is none)."""
         for d in self.deputies:
             if d.name == name:
                 return d
@@ -119,10 +128,13 @@ class Collector:
         self.errors: list[str] = []
 
     def add(self, path: str, msg: str) -> None:
+        """Record the error ``path: msg`` (one line)."""
         self.errors.append(one_line(f"{path}: {msg}"))
 
     def number(self, d: dict, key: str, path: str, *, lo=None, hi=None, lo_open=False, hi_open=False,
                default=None, required=True) -> Optional[float]:
+        """``d[key]`` as a finite float within [lo, hi] (bounds open with lo_open / hi_open);
+        ``default`` when absent (an error if required and there is no default); None after an error."""
         if key not in d:
             if required and default is None:
                 self.add(f"{path}.{key}", "missing")
@@ -144,6 +156,8 @@ class Collector:
         return v
 
     def vector(self, d: dict, key: str, path: str, n: int = 3) -> Optional[np.ndarray]:
+        """``d[key]`` as an array of ``n`` finite floats; None after an error (missing, wrong length,
+        not numbers; the bad component's index in the path)."""
         if key not in d:
             self.add(f"{path}.{key}", "missing")
             return None
@@ -175,18 +189,21 @@ class Collector:
         return ok
 
     def mapping(self, d: Any, path: str) -> Optional[dict]:
+        """``d`` if it is a mapping, else None after an error."""
         if not isinstance(d, dict):
             self.add(path, f"expected a mapping, got {type(d).__name__}")
             return None
         return d
 
     def unknown(self, d: dict, allowed: set, path: str) -> None:
+        """An error for every key of ``d`` not in ``allowed`` (the message lists the allowed ones)."""
         for k in d:
             if k not in allowed:
                 self.add(f"{path}.{k}" if path else str(k), f"unknown field (allowed: {', '.join(sorted(allowed))})")
 
 
 def state_block(c: Collector, d: Any, path: str) -> Optional[tuple[np.ndarray, np.ndarray]]:
+    """A ``{r_km: [3], v_kms: [3]}`` block as (r km, v km/s) arrays; None after an error in ``c``."""
     d = c.mapping(d, path)
     if d is None:
         return None

@@ -79,6 +79,7 @@ class Trajectory:
 
     @property
     def orbits(self) -> np.ndarray:
+        """Sample times in chief orbits, t / period (N,)."""
         return self.t / self.period
 
 

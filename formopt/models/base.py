@@ -49,6 +49,10 @@ LAYOUTS = ("lvlh", "th", "lvlh+chief_polar", "eci_pair")
 
 @dataclass
 class Model:
+    """One relative-dynamics model: its CasADi ``rhs(s, x, u, p)``, state and parameter layouts,
+    the maps between its state and the LVLH state, its sources and its capabilities (every field
+    is described in the module docstring above). Built by ``formopt.models.get_model(name)``."""
+
     name: str
     title: str
     independent: str  # "t" (s) or "f" (rad, chief true anomaly)
@@ -78,10 +82,12 @@ class Model:
 
     @property
     def nx(self) -> int:
+        """Length of the model state x."""
         return len(self.state_names)
 
     @property
     def np(self) -> int:
+        """Length of the parameter vector p (``params(chief)``)."""
         return len(self.param_names)
 
     def span(self, chief: Chief, orbits: float) -> tuple[float, float]:
@@ -92,12 +98,16 @@ class Model:
         return f0, f0 + 2.0 * np.pi * orbits
 
     def describe(self) -> str:
+        """One line: name, title, the source equations and the assumptions."""
         return f"{self.name}: {self.title} [{self.equations}] -- {self.assumptions}"
 
 
 def sx_states(names: tuple[str, ...]) -> ca.SX:
+    """A CasADi SX symbol vector ``x`` with one entry per state name."""
     return ca.SX.sym("x", len(names))
 
 
 def make_rhs(name: str, s: ca.SX, x: ca.SX, u: ca.SX, p: ca.SX, dx: ca.SX) -> ca.Function:
+    """The model's ``casadi.Function('<name>_rhs', [s, x, u, p], [dx])`` from its SX expressions
+    (inputs named s, x, u, p; output dx: dx/ds)."""
     return ca.Function(f"{name}_rhs", [s, x, u, p], [dx], ["s", "x", "u", "p"], ["dx"])

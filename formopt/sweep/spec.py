@@ -121,6 +121,9 @@ def set_path(doc: dict, path: str, value: Any) -> None:
 # --------------------------------------------------------------------------- spec
 @dataclass
 class Perturbation:
+    """One perturbed field of ``monte_carlo.perturb``: its path and the distribution added to it
+    (``normal``: args (sd,); ``uniform``: args (lo, hi); in the field's own unit)."""
+
     path: str
     kind: str                  # "normal" (sd) | "uniform" (lo, hi)
     args: tuple
@@ -128,6 +131,9 @@ class Perturbation:
 
 @dataclass
 class MonteCarlo:
+    """The ``monte_carlo:`` block: n draws per grid point, the seed (draw j uses
+    ``default_rng([seed, j])``) and the perturbed fields."""
+
     n: int
     seed: int
     perturb: list[Perturbation]
@@ -135,6 +141,9 @@ class MonteCarlo:
 
 @dataclass
 class PlotSpec:
+    """One entry of ``plots:``: x and y columns of cases.csv, an optional series column, log axes,
+    a title and an optional horizontal reference line (in y's unit)."""
+
     x: str
     y: str
     series: Optional[str] = None
@@ -146,6 +155,9 @@ class PlotSpec:
 
 @dataclass
 class Case:
+    """One case of a sweep: its index and key, the inputs it was given (path -> value) and its
+    resolved problem mapping."""
+
     index: int
     key: str
     inputs: dict               # path -> value used (grid axes and perturbed fields)
@@ -154,6 +166,10 @@ class Case:
 
 @dataclass
 class SweepSpec:
+    """A parsed sweep file (``load_sweep`` / ``sweep_from_mapping``): the base problem mapping after
+    ``set``, the task and its options, the grid axes (path, values), the Monte Carlo block, the
+    metrics (column -> result path) and the plots."""
+
     name: str
     description: str
     source: Optional[Path]
@@ -180,6 +196,7 @@ class SweepSpec:
 
     @property
     def input_columns(self) -> list[str]:
+        """The input paths of cases.csv: the grid axes, then the perturbed Monte Carlo fields."""
         cols = [p for p, _ in self.grid]
         if self.monte_carlo:
             cols += [q.path for q in self.monte_carlo.perturb if q.path not in cols]
@@ -187,6 +204,7 @@ class SweepSpec:
 
     @property
     def n_cases(self) -> int:
+        """Number of cases: the product of the grid axis lengths times the Monte Carlo n."""
         n = math.prod(len(v) for _, v in self.grid)  # Python ints: no overflow for many axes
         return n * (self.monte_carlo.n if self.monte_carlo else 1)
 

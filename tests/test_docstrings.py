@@ -1,0 +1,173 @@
+"""Every public function, class and public method reachable from the public modules has a docstring.
+
+Public modules: ``docs/build_api.py``'s PUBLIC_MODULES (the modules of the API reference). Reachable:
+the module's ``__all__`` when it has one, else every name without a leading underscore; kept when
+the object is a function or class defined in a formopt module (its ``__module__``), plus, for each
+such class, the functions, class/static methods and (cached) properties its own body defines (no leading
+underscore). A docstring is missing when it is absent or blank; for a class also when it is the
+signature that ``dataclasses`` / ``NamedTuple`` write in its place (``Name(field, ...)``).
+"""
+from __future__ import annotations
+
+import functools
+import importlib
+import importlib.util
+import inspect
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+# Missing docstrings in files this check's author does not own (the lead fills them); each entry
+# is "module.qualname" of the object's definition. Remove a line when its docstring is written:
+# the test also fails on an entry that is no longer missing, so this list can only shrink.
+ALLOWED_MISSING = frozenset({
+    # formopt/api.py
+    "formopt.api.Design.to_mapping",
+    # formopt/constants.py
+    "formopt.constants.Body.with_j2",
+    # formopt/corrections/__init__.py
+    "formopt.corrections.Correction.position_change_km",
+    # formopt/design/results.py
+    "formopt.design.results.AlternativeDesign.to_dict",
+    "formopt.design.results.DeputyResult.to_dict",
+    "formopt.design.results.DesignResult.analytical_summary",
+    "formopt.design.results.DesignResult.deputies_table",
+    "formopt.design.results.DesignResult.impulses_table",
+    "formopt.design.results.DesignResult.status",
+    "formopt.design.results.DesignResult.strategies_table",
+    "formopt.design.results.DesignResult.to_dict",
+    "formopt.design.results.DesignResult.total_dv_mps",
+    "formopt.design.results.Impulse.to_dict",
+    "formopt.design.results.TruthResult.failed",
+    "formopt.design.results.TruthResult.to_dict",
+    # formopt/design/spec.py
+    "formopt.design.spec.DesignCollector.boolean",
+    "formopt.design.spec.DesignCollector.choice",
+    "formopt.design.spec.DesignCollector.integer",
+    "formopt.design.spec.DesignCollector.number",
+    "formopt.design.spec.TruthCheck",
+    # formopt/refly.py
+    "formopt.refly.DeputyVerification",
+    "formopt.refly.DeputyVerification.agrees",
+    "formopt.refly.DeputyVerification.to_dict",
+    "formopt.refly.Figure.agrees",
+    "formopt.refly.Figure.to_dict",
+    "formopt.refly.VerifyResult.agree",
+    "formopt.refly.VerifyResult.max_rel_diff",
+    "formopt.refly.VerifyResult.to_dict",
+    # formopt/tasks.py
+    "formopt.tasks.CorrectionResult.deputies_table",
+    "formopt.tasks.IntegrationFailure.as_dict",
+    "formopt.tasks.PropagationResult.deputies_table",
+})
+
+
+def public_modules() -> tuple[str, ...]:
+    """PUBLIC_MODULES of docs/build_api.py (loaded from its file: docs/ is not a package)."""
+    spec = importlib.util.spec_from_file_location("formopt_build_api", ROOT / "docs" / "build_api.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return tuple(mod.PUBLIC_MODULES)
+
+
+def _is_formopt(obj) -> bool:
+    return (getattr(obj, "__module__", None) or "").split(".")[0] == "formopt"
+
+
+def _public_names(module) -> list[str]:
+    names = getattr(module, "__all__", None)
+    if names is None:
+        names = [n for n in vars(module) if not n.startswith("_")]
+    return list(names)
+
+
+def _doc_missing(obj) -> bool:
+    doc = obj.__dict__.get("__doc__") if inspect.isclass(obj) else getattr(obj, "__doc__", None)
+    if not doc or not doc.strip():
+        return True
+    if inspect.isclass(obj) and doc.strip().startswith(f"{obj.__name__}("):  # dataclass / NamedTuple filler
+        return True
+    return False
+
+
+def _members(cls):
+    """(name, object) of the public functions, class/static methods and properties ``cls`` defines."""
+    for name, raw in vars(cls).items():
+        if name.startswith("_"):
+            continue
+        if isinstance(raw, (classmethod, staticmethod)):
+            yield name, raw.__func__
+        elif isinstance(raw, (property, functools.cached_property)):
+            yield name, raw
+        elif inspect.isfunction(raw):
+            yield name, raw
+
+
+def public_objects(modules=None) -> dict[str, object]:
+    """key "defining_module.qualname" -> object, for everything the check covers."""
+    found: dict[str, object] = {}
+    for modname in modules or public_modules():
+        module = importlib.import_module(modname)
+        for name in _public_names(module):
+            obj = getattr(module, name)
+            obj = inspect.unwrap(obj) if callable(obj) and not inspect.isclass(obj) else obj
+            if not (inspect.isclass(obj) or inspect.isfunction(obj)) or not _is_formopt(obj):
+                continue
+            found[f"{obj.__module__}.{obj.__qualname__}"] = obj
+            if inspect.isclass(obj):
+                for mname, member in _members(obj):
+                    found[f"{obj.__module__}.{obj.__qualname__}.{mname}"] = member
+    return found
+
+
+def missing_docstrings(modules=None) -> list[str]:
+    """Sorted keys of the objects of :func:`public_objects` with no docstring."""
+    return sorted(k for k, obj in public_objects(modules).items() if _doc_missing(obj))
+
+
+def test_the_check_sees_the_public_api():
+    objs = public_objects()
+    for key in ("formopt.api.Chief", "formopt.api.Chief.from_elements", "formopt.api.Deputy.projected_circular",
+                "formopt.api.solve", "formopt.api.InputError", "formopt.refly.verify_result",
+                "formopt.corrections.apply", "formopt.models.get_model", "formopt.fastprop.propagate_truth",
+                "formopt.design.api.solve_problem", "formopt.problem.load_problem"):
+        assert key in objs, key
+    assert not any(k.split(".")[-1].startswith("_") for k in objs)
+    assert len(objs) > 250
+
+
+def test_the_check_can_fail():
+    """A function and a dataclass without docstrings are caught; documented ones are not."""
+    import dataclasses
+
+    def f():
+        pass
+
+    @dataclasses.dataclass
+    class D:
+        x: float = 0.0
+
+    def g():
+        """Documented."""
+
+    assert _doc_missing(f) and _doc_missing(D) and not _doc_missing(g)
+    assert D.__doc__.startswith("D(")
+
+
+def test_every_public_object_has_a_docstring():
+    missing = missing_docstrings()
+    new = [k for k in missing if k not in ALLOWED_MISSING]
+    assert not new, f"{len(new)} public objects without a docstring:\n" + "\n".join(new)
+
+
+def test_allow_list_only_shrinks():
+    objs = public_objects()
+    stale = sorted(k for k in ALLOWED_MISSING if k not in objs or not _doc_missing(objs[k]))
+    assert not stale, "documented now (or gone): remove from ALLOWED_MISSING:\n" + "\n".join(stale)
+
+
+if __name__ == "__main__":  # the list, for the report: python tests/test_docstrings.py
+    for key in missing_docstrings():
+        print(key)
