@@ -37,7 +37,8 @@ Requirements after the last impulse (keeping) or at the end (reconfiguration):
   orbit is :func:`formopt.nlp.shooting.orbit_s` (perigee to perigee in truth for an eccentric
   J2 chief, the unit of the truth check), a parameter of the NLP (``Td``); the horizon and the
   impulse times stay in osculating chief periods at the epoch (``ModelMaps.s_per_orbit``).
-- ``box``: |r(t_j) - r_ref(t_j)| <= tolerance_km at ``samples_per_orbit`` uniform samples of
+- ``box``: |r(t_j) - r_ref(t_j)| <= tolerance_km (a number: the 3-D distance; three numbers:
+  per axis radial, along-track, cross-track, linear rows) at ``samples_per_orbit`` uniform samples of
   [t_keep, H], r_ref the reference relative orbit propagated in the model from the epoch and
   t_keep the last impulse time (fixed times) or ``from_orbits`` (required with free times; the
   impulses must come before it). Written as squared distances <= tol^2.
@@ -82,7 +83,8 @@ EPIGRAPH_EPS = 1e-8  # smoothing of the sqrt epigraph, in units of n L (bias <= 
 @dataclass
 class Requirement:
     type: str                      # energy_match | no_drift | box | reconfiguration
-    tolerance_km: float = 0.0      # box
+    tolerance_km: object = 0.0     # box: a number (3-D distance) or (radial, along-track, cross-track) per axis
+    reference: Optional[str] = None  # box: nominal | given | target (None: target, else the corrected given state)
     samples_per_orbit: int = 20    # box samples
     from_orbits: Optional[float] = None  # box: keep from this time (required with free times)
     drift_orbits: Optional[int] = None   # no_drift window (default max(2, whole orbits left))
@@ -198,6 +200,7 @@ class DeputyTranscription:
         self._sig_slice = slice(3 * K, 4 * K)
         g, lbg, ubg = [], [], []
         self._box_rows = []
+        self._box_axis_rows = []
         tau = None
         if plan.free_times:
             tau = ca.MX.sym(f"tau_{self.tag}", K)
@@ -307,13 +310,26 @@ class DeputyTranscription:
             params_extra.append(ca.vec(rref))
             self._box_grid = (t_keep, span, n, idx)
             d = Ls[0:3, :] - rref
-            for j in range(len(idx)):
-                self._box_rows.append(len(lbg))
-                g.append(ca.sumsqr(d[:, j]) / Lsym**2)
-                lbg.append(-np.inf)
-                ubg.append(np.nan)  # (tolerance / L)^2, set by bind()
-            self.formulation = (f"|r - r_ref| <= {req.tolerance_km:g} km at {len(idx)} samples of "
-                                f"[{t_keep:g}, {self.H:g}] orbits")
+            if np.ndim(req.tolerance_km) == 1:  # per axis (radial, along-track, cross-track): linear rows
+                for j in range(len(idx)):
+                    for i in range(3):  # scaled by the tolerance: Ipopt's bound relaxation is then relative to it
+                        self._box_axis_rows.append((len(lbg), i))
+                        g.append(d[i, j] / float(req.tolerance_km[i]))
+                        lbg.append(-1.0)
+                        ubg.append(1.0)
+                tol_txt = "(" + ", ".join(f"{t:g}" for t in req.tolerance_km) + ") km per axis"
+                self.formulation = (f"|r - r_ref| per axis (radial, along-track, cross-track) <= {tol_txt} at "
+                                    f"{len(idx)} samples of [{t_keep:g}, {self.H:g}] orbits")
+            else:
+                for j in range(len(idx)):
+                    # |d|^2 / tol^2 <= 1 (scaled by the tolerance: Ipopt relaxes bounds by 1e-8 of
+                    # max(1, |bound|); with the old (tol / L)^2 bound that was 3e-5 of tol)
+                    self._box_rows.append(len(lbg))
+                    g.append(ca.sumsqr(d[:, j]) / float(req.tolerance_km) ** 2)
+                    lbg.append(-np.inf)
+                    ubg.append(1.0)
+                self.formulation = (f"|r - r_ref| <= {req.tolerance_km:g} km at {len(idx)} samples of "
+                                    f"[{t_keep:g}, {self.H:g}] orbits")
         else:
             raise ValueError(f"unknown requirement {req.type!r}")
         self.x_vars = ca.vertcat(*variables)
@@ -345,8 +361,7 @@ class DeputyTranscription:
         self.lbx, self.ubx = self._lbx0.copy(), self._ubx0.copy()
         self.ubx[self._sig_slice] = (self.max_dv / self.vs) if self.max_dv else np.inf
         self.lbg, self.ubg = self._lbg0.copy(), self._ubg0.copy()
-        if self._box_rows:
-            self.ubg[self._box_rows] = (self.req.tolerance_km / self.L) ** 2
+        if self._box_rows or self._box_axis_rows:
             t_keep, span, n, idx = self._box_grid
             s_keep = self.s0 + t_keep * self.Ts
             self.box_s = (s_keep + span * self.Ts * (np.arange(n + 1) / n))[idx]
