@@ -78,6 +78,7 @@ class LRUCache:
     # ------------------------------------------------------------------ limit
     @property
     def limit(self) -> int:
+        """The entry limit now: the one fixed by :meth:`set_limit`, else the environment variable, else the default."""
         if self._fixed is not None:
             return self._fixed
         return env_int(self.env_var, self.default_limit)
@@ -108,6 +109,7 @@ class LRUCache:
 
     # ------------------------------------------------------------------ mapping
     def get(self, key: Hashable, default: Any = None) -> Any:
+        """The value of ``key`` (marked as most recently used; a hit), else ``default`` (a miss)."""
         with self._lock:
             if key in self._data:
                 self._data.move_to_end(key)
@@ -146,10 +148,12 @@ class LRUCache:
             return list(self._data)
 
     def pop(self, key: Hashable, default: Any = None) -> Any:
+        """Remove ``key`` and return its value (``default`` if absent); not counted as an eviction."""
         with self._lock:
             return self._data.pop(key, default)
 
     def clear(self) -> None:
+        """Drop every entry (the counters stay)."""
         with self._lock:
             self._data.clear()
 
@@ -164,6 +168,7 @@ class LRUCache:
             return val
 
     def info(self) -> dict:
+        """The cache's state: name, entries, limit, environment variable, description, hits, misses, evictions."""
         return {"name": self.name, "entries": len(self._data), "limit": self.limit, "env": self.env_var,
                 "description": self.description, "hits": self.hits, "misses": self.misses,
                 "evictions": self.evictions}
@@ -224,6 +229,7 @@ def clear_memory() -> None:
 
 
 def memory_info() -> list[dict]:
+    """``info()`` of every in-process cache created so far (``formopt cache info``)."""
     return [c.info() for c in CACHES.values()]
 
 

@@ -62,18 +62,22 @@ _HAT = ((-1, 0, (1, 1)), (0, 1, (1, -1)))  # the kernel 1 - |s| on [-1, 1]
 
 
 def stormer_exact(k: int) -> list[Fraction]:
+    """The k explicit Stoermer weights computed from the Lagrange integrals (see :func:`stormer_weights`)."""
     return lagrange_weights([-i for i in range(k)], _HAT)
 
 
 def cowell_exact(k: int) -> list[Fraction]:
+    """The k implicit Cowell weights computed from the Lagrange integrals (see :func:`cowell_weights`)."""
     return lagrange_weights([1 - i for i in range(k)], _HAT)
 
 
 def velocity_exact(k: int) -> list[Fraction]:
+    """The k velocity weights computed from the Lagrange integrals (see :func:`velocity_weights`)."""
     return lagrange_weights([-i for i in range(k)], ((-1, 0, (1, 1)),))
 
 
 def start_exact(k: int) -> list[list[Fraction]]:
+    """The k x k starting weights computed from the Lagrange integrals (see :func:`start_weights`)."""
     return [lagrange_weights([-i for i in range(k)], ((0, -j, (-j, -1)),)) for j in range(k)]
 
 

@@ -171,6 +171,8 @@ class Progress:
         self._tq = None
 
     def say(self, msg: str) -> None:
+        """Report the step ``msg`` (whitespace collapsed; a trailing ``(k/N)`` sets the count): the
+        terminal status line, else a plain line if ``plain_interval`` s have passed; nothing when quiet."""
         if not self.enabled:
             return
         msg = " ".join(str(msg).split())
@@ -197,6 +199,7 @@ class Progress:
     __call__ = say
 
     def done(self) -> None:
+        """Close the terminal status line (it leaves nothing behind); safe to call twice."""
         if self._tq is not None:
             self._tq.close()
             self._tq = None

@@ -67,6 +67,7 @@ def _lvlh_rows(chief: Chief, s_grid, X) -> np.ndarray:
 
 
 def chief_n(chief: Chief) -> float:
+    """The HCW mean motion n (rad/s): the Keplerian mean motion of the chief's osculating a."""
     return chief.n
 
 
@@ -133,8 +134,10 @@ def _build(order: int) -> Model:
 
 
 def build_hcw() -> Model:
+    """The ``hcw`` model: linear HCW about a circular chief (Ginn Eq. 4.14), LVLH state, closed-form STM."""
     return _build(1)
 
 
 def build_hcw2() -> Model:
+    """The ``hcw2`` model: HCW with quadratic differential gravity (Ginn Eq. 4.20, 4.22), LVLH state."""
     return _build(2)

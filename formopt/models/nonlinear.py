@@ -19,6 +19,8 @@ STATE = LVLH_NAMES + ("r_c", "rdot_c", "theta_c", "thetadot_c")
 
 
 def build() -> Model:
+    """The ``nonlinear`` model (Ginn Eq. 3.14-3.15; book Eq. 4.14-4.19): the 10-element state and
+    the [mu] parameter of the module docstring."""
     s = ca.SX.sym("t")
     X = ca.SX.sym("x", 10)
     u = ca.SX.sym("u", 3)

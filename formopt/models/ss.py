@@ -147,22 +147,27 @@ def _build(name: str) -> Model:
 
 
 def build(name: str) -> Model:
+    """The Schweighart-Sedwick model ``name`` (one of SS_MODELS: ss, ss2, ss_mean, ss2_mean); KeyError otherwise."""
     if name not in SS_MODELS:
         raise KeyError(name)
     return _build(name)
 
 
 def build_ss() -> Model:
+    """The ``ss`` model: linear MHCW relative to the real J2 chief (Ginn Eq. 5.13, 5.19, 5.21 unforced)."""
     return _build("ss")
 
 
 def build_ss2() -> Model:
+    """The ``ss2`` model: ``ss`` with quadratic differential gravity (Ginn Eq. 5.27 without the J2 forcing)."""
     return _build("ss2")
 
 
 def build_ss_mean() -> Model:
+    """The ``ss_mean`` model: Ginn's forced Eq. 5.21, motion about the MEAN circular reference orbit."""
     return _build("ss_mean")
 
 
 def build_ss2_mean() -> Model:
+    """The ``ss2_mean`` model: Ginn's forced Eq. 5.27 about the mean circular reference orbit."""
     return _build("ss2_mean")

@@ -94,8 +94,12 @@ def _build(order: int, rho0: float = 1.0) -> Model:
 
 
 def build_th(rho0: float = 1.0) -> Model:
+    """The ``th`` model: linear Tschauner-Hempel in true anomaly (Sengupta Eq. 9-12, 14), states
+    normalised by ``rho0`` (km)."""
     return _build(1, rho0)
 
 
 def build_th2(rho0: float = 1.0) -> Model:
+    """The ``th2`` model: Tschauner-Hempel with quadratic differential gravity (Sengupta Eq. 12, 15),
+    states normalised by ``rho0`` (km)."""
     return _build(2, rho0)

@@ -32,6 +32,8 @@ def gravity_sx(r, mu, re, j2):
 
 
 def lvlh_axes_sx(rc, vc):
+    """The chief's LVLH axes (columns x radial, y along-track, z orbit normal) in ECI, C^T, from its
+    ECI position rc and velocity vc (CasADi expressions; Ginn Eq. 3.1, 3.3)."""
     xh = rc / ca.norm_2(rc)
     h = ca.cross(rc, vc)
     zh = h / ca.norm_2(h)
@@ -40,6 +42,8 @@ def lvlh_axes_sx(rc, vc):
 
 
 def build(rate: str = "exact") -> Model:
+    """The ``truth`` model: chief and deputy in ECI, two-body + J2 (state and parameters as in the
+    module docstring); LVLH read with the frame rate ``rate`` (``exact`` or ``ginn``)."""
     s = ca.SX.sym("t")
     x = ca.SX.sym("x", 12)
     u = ca.SX.sym("u", 3)

@@ -70,6 +70,10 @@ def resolve_expand(expand) -> bool:
 
 @dataclass
 class SolverConfig:
+    """A solver config (``configs/solver_*.yaml``): its name, ``expand`` (True, False or "auto":
+    :func:`resolve_expand`), the Ipopt options and the scaled constraint violation accepted as
+    feasible in the final check."""
+
     name: str
     expand: bool | str = "auto"  # True | False | "auto" (resolve_expand)
     ipopt: dict = field(default_factory=dict)
@@ -236,6 +240,8 @@ class SolveResult:
     stages: list = field(default_factory=list)  # for multi-stage solves: per-stage (status, iterations)
 
     def as_dict(self) -> dict:
+        """The solver block of result.json: status, Ipopt status, success, iterations, wall_s, objective,
+        max_constraint_violation (and the per-stage statuses of a multi-stage solve)."""
         out = {"status": self.status, "ipopt_status": self.ipopt_status, "success": self.success,
                "iterations": self.iterations, "wall_s": self.wall_s, "objective": self.f,
                "max_constraint_violation": self.max_violation}
@@ -273,6 +279,9 @@ class NLPSolver:
         self.solves = 0
 
     def solve(self, x0, p=None, lbx=None, ubx=None, lbg=None, ubg=None, lam_g0=None) -> SolveResult:
+        """One Ipopt solve from ``x0`` with parameters ``p`` and bounds (default: x free, g = 0),
+        optionally warm-started multipliers ``lam_g0``; never raises for a failed solve (``success``
+        false, ``status`` says why; ``infeasible_point`` when the final violation exceeds ``feas_tol``)."""
         args = {"x0": np.asarray(x0, float)}
         if p is not None:
             args["p"] = np.asarray(p, float)

@@ -248,6 +248,7 @@ class ModelMaps:
     # ---------------------------------------------------------------- independent variable
     @property
     def s0(self) -> float:
+        """Independent variable at the epoch: 0 s for time models, the chief's true anomaly f0 (rad) for th/th2."""
         return self.model.span(self.chief, 1.0)[0]
 
     def s_per_orbit(self) -> float:
@@ -262,6 +263,8 @@ class ModelMaps:
         return float(f_from_M(M_from_f(f0, self.e) + self.n * t, self.e))
 
     def t_of_s(self, s: float) -> float:
+        """Time from the epoch (s) at independent variable ``s`` (inverse of :meth:`s_of_t`; Kepler's
+        equation for the true-anomaly models)."""
         if self.model.independent == "t":
             return float(s)
         f0 = self.chief.elements.f
@@ -361,6 +364,8 @@ class ModelMaps:
 
     @property
     def keplerian(self) -> bool:
+        """True when the problem has no J2 anywhere (a Keplerian model, or a J2 model about a body with
+        J2 = 0): closure constraints instead of secular-drift ones. Structural (part of the NLP key)."""
         return self._keplerian
 
 

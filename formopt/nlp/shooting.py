@@ -128,6 +128,8 @@ class Flow:
         self._lvlh = None
 
     def nodes(self, X0, s0, S, n: int, u=None, p=None):
+        """MX (nx, n+1): X0 and the n samples of one cvodes integration with sensitivities from ``s0``
+        over ``S`` (constant LVLH control ``u``, km/s^2; model parameters ``p``); method "cvodes" only."""
         model = self.maps.model
         uu = ca.DM.zeros(3) if u is None else u
         pp = self.maps.p if p is None else p

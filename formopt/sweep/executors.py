@@ -48,6 +48,10 @@ DEPTH = 2
 
 
 class LocalPool:
+    """``workers`` spawned worker processes (default: the number of cores), each fed through its own
+    pipe, at most DEPTH cases in flight per worker; a dead worker's case comes back as an error
+    record and a fresh worker replaces it (module docstring)."""
+
     kind = "local"
 
     def __init__(self, workers: Optional[int] = None):
@@ -62,6 +66,7 @@ class LocalPool:
 
     @property
     def description(self) -> str:
+        """One line naming the executor and its size (for the sweep's first line and summary.json)."""
         return f"local process pool, {self.n} workers"
 
     def _start(self) -> dict:
@@ -73,9 +78,11 @@ class LocalPool:
 
     @property
     def running(self) -> int:
+        """Cases submitted and not yet returned (queued or in flight)."""
         return len(self.queue) + sum(len(s["inflight"]) for s in self.slots)
 
     def submit(self, payload: dict) -> None:
+        """Queue one case payload (sent to a worker by :meth:`next_result`)."""
         self.queue.append(payload)
 
     def _dispatch(self) -> None:
@@ -91,6 +98,8 @@ class LocalPool:
                     break
 
     def next_result(self, timeout: float = 0.5):
+        """(payload, record) of a finished case, waiting at most ``timeout`` s; None when none finished.
+        Dispatches queued cases first; a worker found dead yields an ``error`` record for its case."""
         self._dispatch()
         busy = [s for s in self.slots if s["inflight"]]
         if not busy:
@@ -135,6 +144,7 @@ class LocalPool:
         s.update(self._start())
 
     def close(self, cancel: bool = False) -> None:
+        """Stop the workers: ask them to exit after their case, or terminate them at once (``cancel``)."""
         for s in self.slots:
             try:
                 if cancel:
@@ -157,6 +167,10 @@ class LocalPool:
 
 
 class DaskExecutor:
+    """Cases as Dask futures on the cluster at ``scheduler`` ("tcp://host:port", ...) or on a
+    ``LocalCluster`` of ``workers`` single-threaded processes (``scheduler="local"``); needs the
+    ``dask`` extra (a ConfigError otherwise, or when the scheduler cannot be reached in 10 s)."""
+
     kind = "dask"
 
     def __init__(self, scheduler: str, workers: Optional[int] = None):
@@ -189,18 +203,23 @@ class DaskExecutor:
 
     @property
     def description(self) -> str:
+        """One line naming the cluster and its number of workers."""
         return self.where
 
     @property
     def running(self) -> int:
+        """Cases submitted and not yet returned."""
         return len(self.futures)
 
     def submit(self, payload: dict) -> None:
+        """Submit one case payload as a Dask task (not pure: a retried case runs again)."""
         fut = self.client.submit(run_case, payload, pure=False, key=f"formopt-case-{payload['key']}-{payload.get('attempt', 1)}")
         self.futures[fut.key] = (fut, payload)
         self.ac.add(fut)
 
     def next_result(self, timeout: float = 0.5):
+        """(payload, record) of a finished case, else None after at most ``timeout`` s; a task that raised
+        (or whose worker was lost) comes back as an ``error`` record."""
         if not self.futures:
             return None
         if not self.ready:
@@ -219,6 +238,7 @@ class DaskExecutor:
         return payload, rec
 
     def close(self, cancel: bool = False) -> None:
+        """Close the client (cancelling unfinished cases if ``cancel``) and a LocalCluster it started."""
         try:
             if cancel and self.futures:
                 self.client.cancel([f for f, _ in self.futures.values()])

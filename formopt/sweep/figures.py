@@ -31,11 +31,15 @@ def _f(s):
 
 
 def file_name(p: PlotSpec) -> str:
+    """The figure's file name: ``<y>_vs_<x>.png`` (``<y>.png`` for a histogram, x = y), the last part
+    of a path for x, characters outside [A-Za-z0-9_.-] replaced by ``_``."""
     stem = p.y if p.x == p.y else f"{p.y}_vs_{_short(p.x)}"
     return re.sub(r"[^A-Za-z0-9_.-]+", "_", stem).strip("_") + ".png"
 
 
 def plot_one(path: Path, spec: SweepSpec, p: PlotSpec, rows: list[dict]) -> None:
+    """Draw plot ``p`` of the cases.csv ``rows`` into ``path`` (PNG): y against x, one line per
+    series value (points only for Monte Carlo draws), or a histogram of y when x = y."""
     fig, ax = plt.subplots(figsize=(8, 5.2))
     if p.x == p.y:
         v = np.array([_f(r[p.y]) for r in rows])
@@ -81,6 +85,8 @@ def plot_one(path: Path, spec: SweepSpec, p: PlotSpec, rows: list[dict]) -> None
 
 
 def sweep_figures(spec: SweepSpec, rows: list[dict], out: Path) -> list[Path]:
+    """Write every plot of ``spec`` from the rows with status ok into ``out`` (each file atomically;
+    a plot whose values a figure cannot show is left out); returns the paths written."""
     ok = [r for r in rows if r["status"] == "ok"]
     written: list[Path] = []
     skipped: list[str] = []

@@ -49,6 +49,8 @@ class SweepInterrupted(RuntimeError):
 
 
 def columns(spec: SweepSpec) -> list[str]:
+    """The cases.csv header: case, key, the input columns, draw (Monte Carlo), the metrics, then
+    status, error, attempts, retried_after, wall_s, builds, worker."""
     draw = ["draw"] if spec.monte_carlo else []
     return ["case", "key"] + spec.input_columns + draw + list(spec.metrics) + TAIL
 

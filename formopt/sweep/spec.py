@@ -295,6 +295,8 @@ def describe_change(old: Optional[dict], new: dict) -> str:
 
 
 def case_key(raw: dict, task: str, options: dict) -> str:
+    """The case's identity: 16 hex digits of the SHA-1 of its resolved problem mapping, task and
+    options (canonical JSON); a resumed sweep skips the keys already in cases.csv."""
     blob = json.dumps({"problem": raw, "task": task, "options": options}, sort_keys=True, default=str)
     return hashlib.sha1(blob.encode()).hexdigest()[:16]
 
