@@ -227,3 +227,68 @@ def single_impulse(problem: Problem, spec, maps, L: float, xg, analytical_design
 
 
 __all__ = ["KEYS", "REQUIREMENTS", "default_horizon", "parse", "solve", "analytical", "check_flight", "single_impulse"]
+
+
+# =========================================================================== nominal reference curves
+def argument_of_latitude(r: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Osculating argument of latitude u (rad, unwrapped) of ECI states r, v (N, 3): the angle
+    from the ascending node n = z x h to r in the orbit plane (Vallado Eq. 2-85)."""
+    h = np.cross(r, v)
+    hn = h / np.linalg.norm(h, axis=1)[:, None]
+    node = np.cross(np.array([0.0, 0.0, 1.0])[None, :], hn)
+    nn = np.linalg.norm(node, axis=1)
+    node = node / np.where(nn > 1e-12, nn, 1.0)[:, None]
+    cosu = np.sum(node * r, axis=1)
+    sinu = np.sum(np.cross(node, r) * hn, axis=1)
+    return np.unwrap(np.arctan2(sinu, cosu))
+
+
+def mean_rate(t: np.ndarray, angle: np.ndarray) -> float:
+    """Least-squares slope d(angle)/dt (rad/s) of an unwrapped angle sampled at t."""
+    A = np.vstack([t - t.mean(), np.ones_like(t)]).T
+    return float(np.linalg.lstsq(A, angle, rcond=None)[0][0])
+
+
+def chief_latitude_rate(chief, span_s: float, samples_per_orbit: int = 20) -> float:
+    """The chief's mean argument-of-latitude rate (rad/s, 2 pi / the draconitic period) in J2
+    truth: the least-squares slope of its unwrapped osculating u over [0, span_s] (whole orbits,
+    at least 10), flown with formopt.flight.fly (the deputy at the chief)."""
+    from ..flight import fly
+
+    T = chief.period
+    span = max(10.0 * T, T * np.ceil(span_s / T - 1e-9))
+    fl = fly("truth", chief, np.zeros(6), [], span, tail_orbits=1, samples_per_orbit=samples_per_orbit)
+    return mean_rate(fl.t, argument_of_latitude(fl.X[:, 0:3], fl.X[:, 3:6]))
+
+
+def hcw_periodic_curve(x0, n: float, omega: float, t) -> np.ndarray:
+    """Positions (N, 3) of the periodic HCW relative orbit through the LVLH state x0 (Ginn Eq.
+    4.15 with the geometry of its inverse, formopt.corrections.hcw.hcw_geometry, at the chief
+    mean motion n), run at the angular rate ``omega`` instead of n, without the drift term:
+    x = A cos(omega t + alpha), y = -2 A sin(omega t + alpha) + y_off, z = B cos(omega t + beta)."""
+    from ..corrections.hcw import hcw_geometry
+
+    g = hcw_geometry(np.asarray(x0, float), n)
+    t = np.asarray(t, float)
+    a = omega * t + g.alpha_rad
+    b = omega * t + g.beta_rad
+    return np.column_stack([g.A_km * np.cos(a), -2.0 * g.A_km * np.sin(a) + g.y_off_km, g.B_km * np.cos(b)])
+
+
+def th_periodic_curve(th_params, rho0: float, chief, n_anom: float, t) -> np.ndarray:
+    """Positions (N, 3) of the periodic Tschauner-Hempel relative orbit of ``th_params`` (rho1,
+    rho2, rho3, alpha, beta; Sengupta Eq. 16-22 via formopt.corrections.th.th_periodic_state,
+    LVLH by formopt.frames.th_to_lvlh) at the chief true anomaly f(t) of a Kepler orbit whose
+    mean anomaly advances at ``n_anom`` (the anomalistic mean motion in J2 truth)."""
+    from ..corrections.th import th_periodic_state
+    from ..elements import M_from_f, f_from_M
+    from ..frames import th_to_lvlh
+
+    el = chief.elements
+    M0 = M_from_f(el.f, el.e)
+    out = []
+    for tk in np.asarray(t, float):
+        f = f_from_M(M0 + n_anom * tk, el.e)
+        s = th_periodic_state(tuple(th_params), f, el.e)
+        out.append(th_to_lvlh(s, f, el.e, chief.n, rho0)[:3])
+    return np.array(out).reshape(-1, 3)

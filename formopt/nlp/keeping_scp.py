@@ -62,6 +62,7 @@ from .shooting import lsq_slope, numeric, orbit_s, quadrature_means, scales
 DEFECT_TOL_KM = 1e-9
 DV_RTOL = 1e-6
 MAX_ITER = 30
+EXPAND_MAX_STEPS = 400  # segments of at most this many RK4 steps are expanded to SX
 AXES = ("radial", "along_track", "cross_track")
 
 
@@ -109,6 +110,21 @@ class ScpOutcome:
                 "history": self.history, "timings_s": self.timings}
 
 
+SUBSOLVERS = ("clarabel", "ipopt")
+
+
+def default_subsolver() -> str:
+    """clarabel (an interior-point conic solver: the subproblem is a second-order cone program,
+    solved exactly) when it is installed, else Ipopt on the smoothed epigraph (measured: Ipopt
+    needs 100s to 1000s of iterations once tens of impulses share many near-active box rows,
+    notes/long_keeping.md)."""
+    try:
+        import clarabel  # noqa: F401
+    except ImportError:
+        return "ipopt"
+    return "clarabel"
+
+
 # ------------------------------------------------------------------------ segment functions
 _FN = {}
 
@@ -132,6 +148,13 @@ def segment_jacobian(maps: ModelMaps, q: int, m: int) -> ca.Function:
         J = ca.jacobian(Lv, x)
         ce = maps.chief_split(Xs[:, -1]) if maps.n_part else ca.MX.zeros(1)
         fn = ca.Function(f"scpseg_{maps.name}_{q}x{m}", [x, cpart, cp, sa, S], [Lf, ce, J])
+        # short segments expanded to SX: 3x faster numeric passes (measured: 300 half-orbit truth
+        # segments with Jacobians 2.4 s as MX, 0.79 s expanded; the expansion costs ~1 s once per
+        # shape and grows with the steps, so long segments stay MX)
+        if q * m <= EXPAND_MAX_STEPS:
+            fn = fn.expand()
+        if len(_FN) >= 64:
+            _FN.pop(next(iter(_FN)))
         _FN[key] = fn
     return fn
 
@@ -165,8 +188,12 @@ class KeepingSCP:
 
     def __init__(self, maps: ModelMaps, horizon_orbits: float, times_orbits: Sequence[float], box: Optional[Box] = None,
                  terminal: Optional[tuple] = None, steps_per_orbit: int = 200, length_km: float = 1.0,
-                 min_rn_km: Optional[float] = None, max_dv_kms: Optional[float] = None, safety_samples_per_orbit: int = 20):
+                 min_rn_km: Optional[float] = None, max_dv_kms: Optional[float] = None, safety_samples_per_orbit: int = 20,
+                 subsolver: str = "auto"):
         t0 = time.perf_counter()
+        if subsolver not in SUBSOLVERS + ("auto",):
+            raise ValueError(f"subsolver must be one of {SUBSOLVERS} or auto, got {subsolver!r}")
+        self.subsolver = default_subsolver() if subsolver == "auto" else subsolver
         self.maps = maps
         self.H = float(horizon_orbits)
         self.times = np.asarray(times_orbits, float)
@@ -413,6 +440,9 @@ class KeepingSCP:
             h, Hx = hterm
             ent, c0 = lin(K - 1, Hx)
             add_row(ent[0], -(h - c0[0]), -(h - c0[0]))
+        if self.subsolver == "clarabel":
+            return self._clarabel(rows, cols, vals, np.array(lb), np.array(ub), r[0], quad, tol if quad else None,
+                                  nw, nz, ixi, n_eq)
         A = ca.DM.triplet(rows, cols, ca.DM(vals), r[0], nw) if r[0] else ca.DM(0, nw)
         w = ca.MX.sym("w", nw)
         g = [ca.mtimes(A, w)]
@@ -437,7 +467,7 @@ class KeepingSCP:
         G = ca.vertcat(*g)
         f = ca.sum1(sg)
         t_b = time.perf_counter()
-        opts = {"print_time": False, "ipopt": {"print_level": 0, "sb": "yes", "tol": 1e-11, "acceptable_tol": 1e-9,
+        opts = {"print_time": False, "ipopt": {"print_level": int(__import__("os").environ.get("SCP_IPOPT_PRINT", "0")), "sb": "yes", "tol": 1e-11, "acceptable_tol": 1e-9,
                                                 "max_iter": 3000, "mu_strategy": "adaptive",
                                                 "jac_d_constant": "no", "hessian_constant": "no"}}
         solver = ca.nlpsol("scp_sub", "ipopt", {"x": w, "f": f, "g": G}, opts)
@@ -459,6 +489,81 @@ class KeepingSCP:
         return dv_new, dx, x, {"status": stats["return_status"], "success": bool(stats["success"]),
                                "iterations": int(stats["iter_count"]), "build_s": t_build, "solve_s": t_solve,
                                "rows": r[0] + len(quad) + K, "variables": nw, "n_eq": n_eq}
+
+    def _clarabel(self, rows, cols, vals, lb, ub, m, quad, tol, nw, nz, ixi, n_eq):
+        """The subproblem as a second-order cone program for Clarabel (exact ||dv_k||: no
+        smoothing): min sum sigma_k s.t. the equality rows (zero cone), the finite sides of the
+        inequality rows (nonnegative cone), (sigma_k, z_k) and (1, scaled sphere residual) in
+        second-order cones."""
+        import clarabel
+        import scipy.sparse as sp
+
+        K, sc, vs = self.K, self.sc, self.vs
+        t_b = time.perf_counter()
+        G = sp.csr_matrix((vals, (rows, cols)), shape=(m, nw))
+        eq = np.isfinite(lb) & (lb == ub)
+        hi = ~eq & np.isfinite(ub)
+        lo = ~eq & np.isfinite(lb)
+        blocks = [G[eq], G[hi], -G[lo]]
+        rhs = [lb[eq], ub[hi], -lb[lo]]
+        cones = [clarabel.ZeroConeT(int(eq.sum())), clarabel.NonnegativeConeT(int(hi.sum() + lo.sum()))]
+        if self.max_dv:
+            Ab = sp.csr_matrix((np.ones(K), (np.arange(K), nz + np.arange(K))), shape=(K, nw))
+            blocks.append(Ab)
+            rhs.append(np.full(K, self.max_dv / vs))
+            cones.append(clarabel.NonnegativeConeT(K))
+        # epigraph cones: s = [sigma_k; z_k] = -A w  ->  A rows -e
+        r_e = np.arange(4 * K)
+        c_e = np.concatenate([[nz + k, 3 * k, 3 * k + 1, 3 * k + 2] for k in range(K)])
+        blocks.append(sp.csr_matrix((-np.ones(4 * K), (r_e, c_e)), shape=(4 * K, nw)))
+        rhs.append(np.zeros(4 * K))
+        cones += [clarabel.SecondOrderConeT(4)] * K
+        for ent, a0 in quad:  # s = [1; Aq w + a0] -> rows [0; -Aq], b = [1; a0]
+            rq, cq, vq = [], [], []
+            for i in range(3):
+                for c, v in ent[i]:
+                    rq.append(1 + i)
+                    cq.append(c)
+                    vq.append(-v / tol)
+            blocks.append(sp.csr_matrix((vq, (rq, cq)), shape=(4, nw)))
+            rhs.append(np.concatenate([[1.0], a0]))
+            cones.append(clarabel.SecondOrderConeT(4))
+        A = sp.vstack(blocks).tocsc()
+        b = np.concatenate(rhs)
+        q = np.zeros(nw)
+        q[nz : nz + K] = 1.0
+        P = sp.csc_matrix((nw, nw))
+        st = clarabel.DefaultSettings()
+        st.verbose = False
+        st.tol_gap_abs = st.tol_gap_rel = 1e-12
+        st.tol_feas = 1e-12
+        st.tol_ktratio = 1e-10
+        st.max_iter = 500
+        solver = clarabel.DefaultSolver(P, q, A, b, cones, st)
+        t_build = time.perf_counter() - t_b
+        t_s = time.perf_counter()
+        sol = solver.solve()
+        t_solve = time.perf_counter() - t_s
+        status = str(sol.status)
+        ok = status in ("Solved", "AlmostSolved", "SolverStatus.Solved", "SolverStatus.AlmostSolved")
+        x = np.array(sol.x, float)
+        dv_new = x[:nz].reshape(K, 3) * vs
+        dx = np.zeros((K, 6))
+        for k in range(1, K):
+            dx[k] = x[ixi(k) : ixi(k) + 6] * sc
+        return dv_new, dx, x, {"status": status, "success": ok, "iterations": int(sol.iterations), "build_s": t_build,
+                               "solve_s": t_solve, "rows": int(A.shape[0]), "variables": nw, "n_eq": n_eq}
+
+    def _recursion(self, nodes, dv_old, dv_new, ev) -> np.ndarray:
+        """dx_k+1 = E_k - x_k+1 + Phi_k (dx_k + B (dv_k - dv_k-old)), dx_0 = 0 (K, 6)."""
+        dx = np.zeros((self.K, 6))
+        for k in range(self.K - 1):
+            d = dx[k] + np.concatenate([np.zeros(3), dv_new[k] - dv_old[k]])
+            if self.segs[k] is None:
+                dx[k + 1] = nodes[k] + np.concatenate([np.zeros(3), dv_old[k]]) - nodes[k + 1] + d
+            else:
+                dx[k + 1] = ev["L"][k][:, -1] - nodes[k + 1] + ev["J"][k][-6:, :] @ d
+        return dx
 
     def _sample_positions(self, ev, nodes) -> np.ndarray:
         out = []
@@ -488,7 +593,8 @@ class KeepingSCP:
         tf = self._terminal_fn()
         hist, total_prev = [], None
         n_sub = 0
-        eps_ref = max(float(np.sum(np.linalg.norm(dv, axis=1))) / self.vs / K, 1e-6)
+        eps_ref = float(np.sum(np.linalg.norm(dv, axis=1))) / self.vs / K
+        eps_ref = eps_ref if eps_ref > 1e-9 else 1e-2
         status, success, max_def = "Maximum_Iterations_Exceeded", False, np.inf
         eps = 1e-3 * eps_ref
         last_x = None
@@ -527,10 +633,13 @@ class KeepingSCP:
             if progress is not None:
                 progress(f"SCP iteration {it}: dv {1e3 * total:.6g} m/s, defect {max_def:.2e} km, "
                          f"subproblem {info['status']} ({info['iterations']} its, {info['solve_s']:.2f} s)")
-            if not info["success"] and info["status"] not in ("Solved_To_Acceptable_Level",):
+            if not info["success"] and info["status"] not in ("Solved_To_Acceptable_Level", "AlmostSolved"):
                 status = f"subproblem {info['status']}"
                 break
             total_prev = total
+            # node update: the linearized defect equations solved by recursion (exact to rounding,
+            # whatever the subproblem solver's equality residual; the solver's dx agrees to it)
+            dx = self._recursion(nodes, dv, dv_new, ev)
             dv = dv_new
             nodes = nodes + dx
             mean = float(np.sum(np.linalg.norm(dv, axis=1))) / self.vs / K
