@@ -32,6 +32,8 @@ PUBLIC_MODULES = (
     "formopt.problem",        # YAML problem files -> parsed problems
     "formopt.constants",      # central bodies (mu, Re, J2), limits, ConfigError
     "formopt.elements",       # orbital elements <-> ECI, Kepler's equation, the Chief
+    "formopt.meanelements",   # first-order J2 mean <-> osculating elements, secular rates
+    "formopt.roe",            # relative orbital elements (D'Amico), osculating or mean
     "formopt.frames",         # ECI <-> LVLH, J2 acceleration, TH scaling
     "formopt.models",         # relative-dynamics models (CasADi), get_model
     "formopt.corrections",    # analytical initial-condition corrections, apply
