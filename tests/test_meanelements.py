@@ -82,6 +82,33 @@ def test_secular_rates_match_truth(flights, case):
     assert abs(s_lam - n) > 100 * abs(s_lam - r["lambda_dot"])  # the J2 part is really there
 
 
+@pytest.mark.parametrize("case", list(CHIEFS))
+def test_mean_elements_carry_no_short_period_terms(flights, case):
+    """Along 30 truth orbits every mean element is smooth (a quadratic in t fits it) to O(J2^2),
+    while the osculating ones oscillate at O(J2). Measured max residual / J2^2, mean (osculating):
+    SSO lambda 0.97 (830), raan 0.12 (82), i 0.09 (81), q1 1.26 (776), q2 1.22 (1467); e = 0.5:
+    lambda 3.4, raan 1.3, i 0.6, q1 12.1 (1107), q2 5.6 (575). Catches a wrong coefficient in any
+    periodic term (the rate fits above average periodic errors out)."""
+    ch, t, X = flights[case]
+    sel = slice(None, None, 3)
+    tt = t[sel]
+    M = np.array([mean_from_rv(x[:3], x[3:], BODY) for x in X[sel]])
+    O = np.array([nonsingular_from_rv(x[:3], x[3:], BODY.mu) for x in X[sel]])
+
+    def resid(y):
+        return np.max(np.abs(y - np.polyval(np.polyfit(tt, y, 2), tt))) / J2**2
+
+    lim = 15.0 if ch.e > 0.2 else 2.0
+    for k, name in ((1, "lambda"), (5, "raan"), (2, "i"), (3, "q1"), (4, "q2")):
+        if k == 1:
+            ym = np.unwrap([lambda_from_theta(m[1], m[3], m[4]) for m in M])
+            yo = np.unwrap([lambda_from_theta(m[1], m[3], m[4]) for m in O])
+        else:
+            ym, yo = np.unwrap(M[:, k]), np.unwrap(O[:, k])
+        rm, ro = resid(ym), resid(yo)
+        assert rm < lim and ro > 50.0, (name, rm, ro)
+
+
 def test_round_trips():
     for el in CHIEFS.values():
         a, e, i, w, f = el
