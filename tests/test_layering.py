@@ -25,9 +25,11 @@ LAYERS = [
     ("formopt.nlp", 4),
     ("formopt.propagate", 3), ("formopt.fastprop", 3), ("formopt.flight", 3), ("formopt.truth_check", 3),
     ("formopt.metrics", 3), ("formopt.periods", 3), ("formopt.reference", 3), ("formopt.lowerbound", 3),
+    ("formopt.keeping_bound", 3),
     ("formopt.corrections", 2),
     ("formopt.models", 1),
     ("formopt.constants", 0), ("formopt.elements", 0), ("formopt.frames", 0), ("formopt.io", 0), ("formopt.cache", 0),
+    ("formopt.meanelements", 0), ("formopt.roe", 0),
     ("formopt.jit", 0), ("formopt.progress", 0),
     ("formopt", 0),  # the package itself: __version__ only
 ]
