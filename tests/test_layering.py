@@ -41,10 +41,7 @@ KNOWN_CYCLES = {
     frozenset({"formopt.io", "formopt.constants"}),        # constants.load_body / _is_body import io.load_yaml
     frozenset({"formopt.fastprop", "formopt.propagate"}),  # fastprop imports propagate.Trajectory; propagate calls fastprop
 }
-KNOWN_PRIVATE = {
-    "formopt.models.ss: from formopt.models.hcw import _lvlh_identity",  # make them public in models/hcw.py
-    "formopt.models.ss: from formopt.models.hcw import _lvlh_rows",
-}
+KNOWN_PRIVATE: set = set()
 KNOWN_UPWARD = {
     ("formopt.flight", "formopt.nlp.shooting"),   # flight (propagation) reads nlp.shooting.DEFAULT_STEPS
     ("formopt.flight", "formopt.nlp.lvlh_sx"),    # flight builds ModelMaps

@@ -58,11 +58,11 @@ def hcw_stm(t, n: float) -> np.ndarray:
     return P
 
 
-def _lvlh_identity(chief: Chief, x_lvlh) -> np.ndarray:
+def lvlh_identity(chief: Chief, x_lvlh) -> np.ndarray:
     return np.asarray(x_lvlh, float).copy()
 
 
-def _lvlh_rows(chief: Chief, s_grid, X) -> np.ndarray:
+def lvlh_rows(chief: Chief, s_grid, X) -> np.ndarray:
     return np.atleast_2d(X)[:, :6]
 
 
@@ -108,8 +108,8 @@ def _build(order: int) -> Model:
             param_names=("n",),
             rhs=make_rhs("hcw", s, X, u, p, dx),
             params=params,
-            initial_state=_lvlh_identity,
-            to_lvlh=_lvlh_rows,
+            initial_state=lvlh_identity,
+            to_lvlh=lvlh_rows,
             analytic=analytic,
             equations="Ginn Eq. 4.14, STM after Eq. 4.28",
             assumptions="circular chief (n from the osculating a), no J2, linearised differential gravity",
@@ -126,8 +126,8 @@ def _build(order: int) -> Model:
         param_names=("n", "eps"),
         rhs=make_rhs("hcw2", s, X, u, p, dx),
         params=params2,
-        initial_state=_lvlh_identity,
-        to_lvlh=_lvlh_rows,
+        initial_state=lvlh_identity,
+        to_lvlh=lvlh_rows,
         equations="Ginn Eq. 4.20, 4.22",
         assumptions="circular chief (r_c = a), no J2, differential gravity to second order",
     )

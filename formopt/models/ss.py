@@ -39,7 +39,7 @@ import numpy as np
 
 from ..elements import Chief
 from .base import LVLH_NAMES, Model, make_rhs
-from .hcw import _lvlh_identity, _lvlh_rows, chief_eps
+from .hcw import lvlh_identity, lvlh_rows, chief_eps
 
 SS_MODELS = ("ss", "ss2", "ss_mean", "ss2_mean")
 
@@ -134,8 +134,8 @@ def _build(name: str) -> Model:
         param_names=names,
         rhs=make_rhs(name, t, X, u, p, dx),
         params=params,
-        initial_state=_lvlh_identity,
-        to_lvlh=_lvlh_rows,
+        initial_state=lvlh_identity,
+        to_lvlh=lvlh_rows,
         analytic=analytic,
         equations=_EQUATIONS[name],
         assumptions="circular chief (r_c = a), J2 linearised and orbit-averaged, mean frame rate n c, "
