@@ -8,8 +8,8 @@ deputies of 0.5, 1 and 2 km:
    Ipopt options given inline (``solver={"max_iter": 200}``);
 3. 10-orbit keeping in truth for the 1 km deputy injected with a 10 m radial and 1 cm/s
    along-track error (``Deputy.offset``);
-4. a table of optimized vs analytical dv and truth drift (a list of dicts; a pandas DataFrame
-   when pandas is installed);
+4. a table of optimized vs analytical dv and truth drift, a pandas DataFrame made from the
+   results' own tables (``result.to_dataframe()``; needs ``pip install formopt[pandas]``);
 5. a formation-size sweep, 0.2 to 5 km, with a matplotlib plot;
 6. the same shooting problem through the YAML path (``problem.to_yaml()`` then ``formopt solve
    FILE --out DIR``): the numbers agree to 1e-9 relative.
@@ -21,6 +21,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import math
 import sys
 import tempfile
 import time
@@ -59,41 +60,36 @@ def keeping_problem() -> api.Problem:
 
 
 def corrections(problem: api.Problem) -> dict:
-    """method -> {deputy: (dv_mps, truth drift m/orbit over VERIFY_ORBITS)}."""
-    out = {}
-    for m in CORRECTIONS:
-        doc = api.correct(problem, m, verify_orbits=VERIFY_ORBITS)
-        out[m] = {e["name"]: (float(e["dv_mps"]), float(e["verify"]["truth"]["along_track_drift_m_per_orbit"]))
-                  for e in doc["deputies"]}
-    return out
+    """method -> its CorrectionResult (every deputy corrected, flown in truth over VERIFY_ORBITS)."""
+    return {m: api.correct(problem, m, verify_orbits=VERIFY_ORBITS, verify_models=["truth"]) for m in CORRECTIONS}
 
 
-def table(shoot, corr: dict, keep=None) -> list[dict]:
-    """One row per deputy: optimized and analytical dv (m/s) and truth drift (m/orbit)."""
-    rows = []
-    for d in shoot["deputies"]:
-        row = {"deputy": d["name"], "design": "truth shooting", "dv_opt_mps": d["total_dv_mps"],
-               "drift_opt_m_per_orbit": d["truth"]["along_track_drift_m_per_orbit"]}
-        for m, by in corr.items():
-            row[f"dv_{m}_mps"], row[f"drift_{m}_m_per_orbit"] = by[d["name"]]
-        rows.append(row)
+def table(shoot, corr: dict, keep=None):
+    """One row per deputy (a pandas DataFrame from the results' own tables, ``to_dataframe()``):
+    optimized and analytical dv (m/s) and truth drift (m/orbit)."""
+    import pandas as pd
+
+    opt = shoot.to_dataframe("deputies")
+    df = pd.DataFrame({"deputy": opt["deputy"], "design": "truth shooting", "dv_opt_mps": opt["total_dv_mps"],
+                       "drift_opt_m_per_orbit": opt["truth_drift_m_per_orbit"]})
+    for m, res in corr.items():
+        c = res.to_dataframe()[["deputy", "dv_norm_mps", "truth_drift_after_m_per_orbit"]]
+        df = df.merge(c.rename(columns={"dv_norm_mps": f"dv_{m}_mps", "truth_drift_after_m_per_orbit": f"drift_{m}_m_per_orbit"}),
+                      on="deputy", how="left")
     if keep is not None:
-        for d in keep["deputies"]:
-            an = d["analytical"]
-            rows.append({"deputy": d["name"], "design": "keeping 10 orbits", "dv_opt_mps": d["total_dv_mps"],
-                         "drift_opt_m_per_orbit": d["truth"]["along_track_drift_m_per_orbit"],
-                         f"dv_{an['method']}_mps": an["total_dv_mps"],
-                         f"drift_{an['method']}_m_per_orbit": an["truth"]["along_track_drift_m_per_orbit"]})
-    return rows
+        k = keep.to_dataframe("deputies")
+        rows = [{"deputy": r["deputy"], "design": "keeping 10 orbits", "dv_opt_mps": r["total_dv_mps"],
+                 "drift_opt_m_per_orbit": r["truth_drift_m_per_orbit"], f"dv_{r['analytical_method']}_mps": r["analytical_dv_mps"],
+                 f"drift_{r['analytical_method']}_m_per_orbit": r["analytical_truth_drift_m_per_orbit"]}
+                for r in k.to_dict(orient="records")]
+        df = pd.concat([df, pd.DataFrame(rows)], ignore_index=True)
+    return df
 
 
-def as_dataframe(rows: list[dict]):
-    """A pandas DataFrame of the rows when pandas is importable, else the rows themselves."""
-    try:
-        import pandas as pd
-    except ImportError:
-        return rows
-    return pd.DataFrame(rows)
+def records(df) -> list[dict]:
+    """The table's rows as plain dicts, the cells a row does not have (NaN) left out (table.json)."""
+    return [{k: (float(v) if isinstance(v, float) else v) for k, v in r.items() if not (isinstance(v, float) and math.isnan(v))}
+            for r in df.to_dict(orient="records")]
 
 
 def size_sweep(out_dir: Path, sizes=SWEEP_SIZES_KM, workers: int = 1) -> list[dict]:
@@ -178,9 +174,9 @@ def main(argv=None) -> int:
     corr = corrections(shoot_p)
     shoot = api.solve(shoot_p, solver={"max_iter": 200})
     keep = api.solve(keeping_problem())
-    rows = table(shoot, corr, keep)
-    print(as_dataframe(rows))
-    (out / "table.json").write_text(json.dumps(rows, indent=1))
+    df = table(shoot, corr, keep)
+    print(df.to_string())
+    (out / "table.json").write_text(json.dumps(records(df), indent=1))
     if not args.no_sweep:
         srows = size_sweep(out / "sweep", args.sizes)
         print("sweep plot:", plot_sweep(srows, out / "size_sweep.png"))

@@ -13,7 +13,16 @@ the same numbers::
     p = api.Problem(chief=chief, deputies=[d1, d2], name="study",
                     design=api.Shooting(model="truth", horizon_orbits=2, warm_start="ss", verify_orbits=10))
     res = api.solve(p, solver={"max_iter": 200})   # DesignResult; res.to_dict() is result.json
+    res.to_dataframe()                             # one row per deputy (pandas extra); "strategies", "impulses"
+    t, r, v = res.trajectory("pco1", model="truth", orbits=10)   # the design flown: s, km (n, 3), km/s (n, 3)
     open("study.yaml", "w").write(p.to_yaml())     # the same problem for `formopt solve study.yaml`
+
+Results: :func:`solve` / :func:`compare` return :class:`formopt.design.DesignResult`,
+:func:`propagate` :class:`formopt.tasks.PropagationResult`, :func:`correct`
+:class:`formopt.tasks.CorrectionResult`; each reads like its result.json (a read-only Mapping),
+with ``to_dict()``, ``to_dataframe(table)`` and ``trajectory(deputy, model=, orbits=)``. Units
+everywhere: Δv m/s (``dv_mps``, a 3-vector where it is a vector; ``dv_norm_mps``,
+``total_dv_mps``), positions km, velocities km/s, drift m/orbit, times s.
 
 Bad input raises :class:`InputError` (a ``formopt.constants.ConfigError``, a
 ``formopt.problem.ProblemError`` with ``.errors``), its message starting with the field path
@@ -450,23 +459,33 @@ def _flag(value: Any, arg: str, none_ok: bool = False) -> None:
 
 # --------------------------------------------------------------------------- calls
 def propagate(problem: Any, *, model: Optional[str] = None, orbits: Optional[float] = None, samples: Optional[int] = None,
-              method: Optional[str] = None, reference: Optional[str] = None) -> dict:
-    """Propagate every deputy (defaults: the problem's ``propagate:`` section); the document of
-    ``formopt.tasks.run_task(problem, "propagate", ...)``: {problem, model, orbits, status,
-    failures, deputies: [{name, metrics}]} (metrics: drift in m/orbit and the rest)."""
-    return _task(problem, "propagate", _given(model=model, orbits=orbits, samples=samples, method=method, reference=reference))
+              method: Optional[str] = None, reference: Optional[str] = None):
+    """Propagate every deputy (defaults: the problem's ``propagate:`` section); a
+    :class:`formopt.tasks.PropagationResult`: reads like ``formopt propagate``'s result.json
+    (``to_dict()``; the document of ``formopt.tasks.run_task(problem, "propagate", ...)``:
+    {problem, model, orbits, t_s, status, failures, deputies: [{name, lvlh, metrics}]}, metrics:
+    drift in m/orbit and the rest), ``to_dataframe()`` (one row per deputy), ``trajectory()``."""
+    from .tasks import PropagationResult
+
+    opts = _given(model=model, orbits=orbits, samples=samples, method=method, reference=reference)
+    return PropagationResult(_task(problem, "propagate", opts), _problem(problem))
 
 
 def correct(problem: Any, method: Optional[str] = None, *, verify_orbits: Optional[float] = None,
             solve_for: Optional[str] = None, at_orbits: Optional[float] = None, mean_orbit_term: Optional[bool] = None,
-            verify_models: Optional[list] = None) -> dict:
+            verify_models: Optional[list] = None):
     """Apply the analytical correction ``method`` (formopt.corrections.METHODS) to every deputy and
-    verify it; the document of ``run_task(problem, "correct", ...)`` (``formopt correct``'s result.json)."""
+    verify it; a :class:`formopt.tasks.CorrectionResult`: reads like ``formopt correct``'s
+    result.json (``to_dict()``; per deputy ``before``/``after`` (km, km/s), ``dv_mps`` (3, m/s),
+    ``dv_norm_mps``, ``predicted``, ``verify``), ``to_dataframe()``, ``trajectory()`` (the
+    corrected state flown)."""
+    from .tasks import CorrectionResult
+
     if method is None:
         raise InputError("method: missing (the correction to apply, e.g. 'ss')")
-    return _task(problem, "correct", _given(method=method, verify_orbits=verify_orbits, solve_for=solve_for,
-                                            at_orbits=at_orbits, mean_orbit_term=mean_orbit_term,
-                                            verify_models=list(verify_models) if verify_models is not None else None))
+    opts = _given(method=method, verify_orbits=verify_orbits, solve_for=solve_for, at_orbits=at_orbits,
+                  mean_orbit_term=mean_orbit_term, verify_models=list(verify_models) if verify_models is not None else None)
+    return CorrectionResult(_task(problem, "correct", opts), _problem(problem))
 
 
 def solve(problem: Any, *, solver: Any = None, compare_warm_start: Optional[bool] = None, verify: bool = True,
@@ -492,7 +511,9 @@ def solve(problem: Any, *, solver: Any = None, compare_warm_start: Optional[bool
 def compare(problem: Any, *, solver: Any = None, progress: Optional[Callable[[str], None]] = None):
     """Solve, then fly every analytical correction in truth beside the design (``formopt
     compare``): the :class:`formopt.design.DesignResult` with ``analytical_methods`` (per deputy:
-    method, total_dv_mps, truth_drift_m_per_orbit)."""
+    method, total_dv_mps, truth_drift_m_per_orbit) and ``comparison`` {columns, rows}
+    (``to_dict()`` is ``formopt compare``'s result.json: the solve document plus those keys;
+    ``to_dataframe("strategies")`` the table)."""
     from .design import compare_problem
 
     p = _with_solver(_problem(problem), solver)

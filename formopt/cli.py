@@ -29,7 +29,9 @@ from .models import MODEL_NAMES
 from .problem import Problem, ProblemError, load_problem
 from .progress import Progress
 from .propagate import Trajectory
-from .tasks import CORRECT_METHODS, SOLVE_FOR, IntegrationFailure, TaskFailure, native_stderr, run_correct, run_propagate
+from .results import dv_text
+from .tasks import (CORRECT_METHODS, SOLVE_FOR, IntegrationFailure, TaskFailure, correct_document, native_stderr,
+                    propagate_document, run_correct, run_propagate)
 from .truth_check import trajectory_metrics
 
 EXIT_OK, EXIT_FAIL, EXIT_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
@@ -146,8 +148,24 @@ def cmd_show(args) -> int:
     from .problem import resolved_mapping
 
     problem = _load(args.file)
-    print(yaml.safe_dump(resolved_mapping(problem, resolved_design(problem)), sort_keys=False, default_flow_style=None, width=110), end="")
+    print(yaml.safe_dump(resolved_mapping(problem, _own_fields(resolved_design(problem))), sort_keys=False,
+                         default_flow_style=None, width=110), end="")
     return EXIT_OK
+
+
+def _own_fields(design: Optional[dict]) -> Optional[dict]:
+    """The resolved design section with the fields of its own problem type only (the common
+    fields and the type's KEYS, formopt.design.registry): a keeping problem shows no shooting
+    fields. ``targets`` is the resolved form of ``target``."""
+    if design is None:
+        return None
+    from .design.registry import problem_type
+    from .design.spec import COMMON_KEYS
+
+    own = set(COMMON_KEYS) | set(problem_type(design["type"]).KEYS) | {"type"}
+    if "target" in own:
+        own.add("targets")
+    return {k: v for k, v in design.items() if k in own}
 
 
 def _is_sweep_file(path) -> bool:
@@ -249,15 +267,7 @@ def cmd_propagate(args) -> int:
                 continue
             ex, ey, ez = d["metrics"]["max_error_vs_reference_km"]
             out(f"{d['name']}: max |{res['model']} - {args.reference}| per axis: x {ex:.4f} km, y {ey:.4f} km, z {ez:.4f} km")
-    doc = {
-        "problem": res["problem"], "model": res["model"], "model_description": res["model_description"],
-        "units": {"t_s": "s", "lvlh": "km, km/s (chief LVLH: x radial, y along-track, z normal)"},
-        "lvlh_frame_rate": tr0.frame_rate if tr0 is not None else None, "t_s": tr0.t if tr0 is not None else None,
-        "status": res["status"], "failures": res["failures"],
-        "deputies": [{"name": d["name"], "lvlh": d["traj"].lvlh if d["traj"] is not None else None, "metrics": d["metrics"],
-                      **({"f_rad": d["traj"].f} if d["traj"] is not None and d["traj"].f is not None else {})}
-                     for d in res["deputies"]],
-    }
+    doc = propagate_document(res)   # the document of formopt.tasks.run_task / formopt.api.propagate
     figures = {}
     if args.out and not args.no_plots and ok:
         plots = _plots()
@@ -298,9 +308,7 @@ def cmd_correct(args) -> int:
         out(f"{e['name']}:")
         out("  before  " + " ".join(f"{v: .9e}" for v in e["before"]))
         out("  after   " + " ".join(f"{v: .9e}" for v in e["after"]))
-        dv = np.asarray(e["dv_kms"])
-        out(f"  dv      {dv[0]: .9e} {dv[1]: .9e} {dv[2]: .9e} km/s  |dv| = {np.linalg.norm(dv):.8g} km/s "
-            f"({np.linalg.norm(dv) * 1e3:.6f} m/s)")
+        out(f"  dv      {dv_text(e['dv_mps'])} (LVLH)  |dv| = {dv_text(e['dv_norm_mps'])}")
         p = e["predicted"]
         if "roots" in p:
             out(f"  real roots of energy matching for {p['solve_for']}: " + ", ".join(f"{r:.10g}" for r in p["roots"]))
@@ -313,8 +321,6 @@ def cmd_correct(args) -> int:
             if "drift_before_m_per_orbit" in p:
                 out(f"  predicted drift before (in {model}, {n_orb:g} orbits) = {p['drift_before_m_per_orbit'] + grow:.6g} m/orbit")
             pa = p["drift_after_m_per_orbit"] + grow
-            if args.verify_orbits:
-                e["predicted"]["drift_after_over_verify_m_per_orbit"] = pa
             out(f"  predicted drift after (in {model}, {n_orb:g} orbits) = {pa:.6g} m/orbit")
         if "verify" in e:
             out(f"  verify over {args.verify_orbits:g} orbits  {'model':<10} {'state':<7} {'drift_m/orb':>12} {'drift@T_m/orb':>14} {'delta_%':>9}")
@@ -326,9 +332,8 @@ def cmd_correct(args) -> int:
                         continue
                     out(f"  {'':<26}{mname:<10} {label:<7} {fmt(mm.get('along_track_drift_m_per_orbit'), '.3f'):>12} "
                         f"{fmt(mm.get('along_track_drift_m_per_orbit_at_periods'), '.3f'):>14} {fmt(mm.get('drift_index_pct'), '.3f'):>9}")
-    doc = {"method": args.method, "equations": EQUATIONS[args.method], "model_derived_for": model, "problem": problem.name,
-           "units": "LVLH km, km/s at the problem's epoch (or after --at-orbits of coasting)",
-           "at_orbits": args.at_orbits, "lvlh_frame_rate": problem.frame_rate, "deputies": [e for e, _ in deps]}
+    doc = correct_document(problem, args.method, deps, at_orbits=args.at_orbits, verify_orbits=args.verify_orbits,
+                           mean_orbit_term=args.mean_orbit_term)   # the document of run_task / formopt.api.correct
     figures = {}
     if plot:
         plots = _plots()
@@ -351,8 +356,7 @@ def cmd_correct(args) -> int:
         }
     sections = [("Method", f"`{args.method}`: {EQUATIONS[args.method]}; derived for the `{model}` model. "
                            f"Verification in `truth` (two-body + J2, LVLH rate `{problem.frame_rate}`) and in `{model}`.")]
-    failures = [f for e, _ in deps for f in e.get("failures", [])] if args.verify_orbits else []
-    doc["status"], doc["failures"] = ("failed" if failures else "ok"), failures
+    failures = doc["failures"]
     for f in failures:
         out(f"FAILED: {f}")
     if plot and not series:
@@ -444,18 +448,18 @@ def _solve_lines(out: Terminal, res: dict) -> None:
     out(f"Ipopt: {s['status']}, {s['iterations']} iterations, {s['wall_s']:.3f} s over {s.get('solves', 1)} solve(s)")
     for d in res["deputies"]:
         t = d.get("truth", {})
-        out(f"{d['name']}: total dv {fmt(d.get('total_dv_mps'), '.6g')} m/s; truth drift "
+        out(f"{d['name']}: total dv {dv_text(d.get('total_dv_mps'))}; truth drift "
             f"{fmt(t.get('along_track_drift_m_per_orbit'), '.4f')} m/orbit; passed: {t.get('passed')}")
         out("  initial LVLH " + " ".join(f"{v: .9e}" for v in d["initial_lvlh"]))
         for imp in d.get("impulses", []):
-            out(f"  impulse at t = {imp['t_s']:.3f} s: dv = [" + ", ".join(f"{v: .6e}" for v in imp["dv_mps"]) + "] m/s")
+            out(f"  impulse at t = {imp['t_s']:.3f} s: dv = {dv_text(imp['dv_mps'])}")
         a = d.get("analytical")
         if a:
-            out(f"  analytical ({a.get('method')}): dv {fmt(a.get('total_dv_mps'), '.6g')} m/s; truth drift "
+            out(f"  analytical ({a.get('method')}): dv {dv_text(a.get('total_dv_mps'))}; truth drift "
                 f"{fmt((a.get('truth') or {}).get('along_track_drift_m_per_orbit'), '.4f')} m/orbit")
         lb = d.get("lower_bound")
         if lb and lb.get("available"):
-            out(f"  lower bound ({lb.get('variant')}): {lb['dv_mps']:.6g} m/s; optimized / bound = {fmt(lb.get('ratio'), '.4f')}")
+            out(f"  lower bound ({lb.get('variant')}): {dv_text(lb['dv_mps'])}; optimized / bound = {fmt(lb.get('ratio'), '.4f')}")
     for f in res.get("failures", []):
         out(f"FAILED: {f}")
     out(f"status: {res['status']}")
@@ -472,17 +476,14 @@ def _run_design(args, command: str) -> int:
     if args.verbose:
         os.environ["FORMOPT_IPOPT_PRINT_LEVEL"] = "5"
     cmp = compare_problem(problem, prog) if command == "compare" else None
-    res = (cmp["result"] if cmp else solve_problem(problem, prog)).to_dict()
+    res = (cmp["result"] if cmp else solve_problem(problem, prog)).to_dict()  # compare: + analytical_methods, comparison
     prog.done()
     out = Terminal(args.quiet)
     _solve_lines(out, res)
     if cmp:
         out("")
         out(cmp["text"])
-    doc = res
-    if cmp:
-        doc = {"problem": cmp["problem"], "type": cmp["type"], "model": cmp["model"], "status": cmp["status"],
-               "columns": cmp["columns"], "rows": cmp["rows"], "result": res}
+    doc = res   # one document shape: formopt verify reads a compare result.json as a solve one
     figures = _solve_figures(problem, res, _strategies(res)) if args.out and not args.no_plots else {}
     s = res["solver"]
     sections = [("Design", f"type `{res['type']}`, model `{res['model']}`; {res.get('formulation', '')}"),

@@ -1,7 +1,7 @@
 """A solve result flown again in truth from the result alone (``formopt verify RESULT.json``).
 
-:func:`verify_result` reads a ``formopt solve`` result.json (or a ``formopt compare`` one: its
-``result``), rebuilds the body from ``body_constants`` and the chief from its ECI state at the
+:func:`verify_result` reads a ``formopt solve`` or ``formopt compare`` result.json (the same
+document; compare adds ``comparison``), rebuilds the body from ``body_constants`` and the chief from its ECI state at the
 epoch (``chief.r_eci_km``, ``chief.v_eci_kms``: repr precision, the same Chief bit for bit), and
 flies every deputy's optimized design with the very code of the solve's truth check
 (:mod:`formopt.design.truth`):
@@ -155,8 +155,9 @@ def _number(d: Any, key: str, path: str) -> float:
 
 
 def load_document(doc_or_path) -> tuple[dict, Optional[str]]:
-    """(the solve document, its file or None): a path is read as JSON; a compare document's
-    ``result`` is the solve document."""
+    """(the solve document, its file or None): a path is read as JSON. A compare document is a
+    solve document (plus ``comparison``); one of schema_version 1 wrapped it under ``result``,
+    still read."""
     source = None
     if isinstance(doc_or_path, (str, Path)):
         source = str(doc_or_path)
@@ -341,6 +342,8 @@ def verify_result(doc_or_path, orbits: Optional[float] = None, rtol: float = RTO
 
 def verify_lines(res: VerifyResult) -> list:
     """The human report: per deputy, stored vs recomputed figures and their relative difference."""
+    from .results import dv_text
+
     lines = [f"verify {res.problem} ({res.type}) in truth from the result alone"
              + (f", {res.orbits:g} orbits" if res.orbits is not None else "") + f": rtol {res.rtol:g}"]
 
@@ -348,8 +351,9 @@ def verify_lines(res: VerifyResult) -> list:
         s, r = f.stored, f.recomputed
         if isinstance(s, list) or isinstance(r, list):
             return f"    {f.name:<48} |diff|/|x| = " + ("n/a" if f.rel_diff is None else f"{f.rel_diff:.2e}")
-        fs = "null" if s is None else f"{s:.10g}"
-        fr = "null" if r is None else f"{r:.10g}"
+        num = (lambda x: dv_text(x, 10)) if f.name.endswith("_mps") else (lambda x: f"{x:.10g}")  # a velocity: mm/s below 1 m/s
+        fs = "null" if s is None else num(s)
+        fr = "null" if r is None else num(r)
         return f"    {f.name:<48} stored {fs:>18}  now {fr:>18}  rel {('n/a' if f.rel_diff is None else f'{f.rel_diff:.2e}')}"
 
     for d in res.deputies:

@@ -7,6 +7,16 @@ hand back the :class:`~formopt.propagate.Trajectory` objects their figures need)
 
 ``run_task(problem, task, options)`` is the one entry point of a sweep case: it returns a
 JSON-ready result document whose fields the sweep's ``metrics`` paths point into.
+:func:`propagate_document` and :func:`correct_document` build the propagate / correct
+documents (``formopt propagate | correct``'s result.json: one builder for the CLI, run_task and
+the API); :class:`PropagationResult` and :class:`CorrectionResult` are their typed results
+(read-only Mappings over the document with ``to_dict()``, ``table()`` / ``to_dataframe()`` and
+``trajectory()``, :mod:`formopt.results`, :mod:`formopt.design.tables`).
+
+Correct document (schema_version 2): {"schema_version", "problem", "method", "equations",
+"model_derived_for", "units", "at_orbits", "verify_orbits", "lvlh_frame_rate", "status",
+"failures", "deputies": [{"name", "before", "after" (LVLH km, km/s), "dv_mps" (3, LVLH, m/s),
+"dv_norm_mps", "predicted", ["verify"], ["failures"]}]}.
 """
 from __future__ import annotations
 
@@ -17,6 +27,7 @@ from typing import Callable, Optional
 import numpy as np
 
 from .constants import MAX_ORBITS, MAX_SAMPLES_PER_ORBIT, MAX_SAMPLES_TOTAL, ConfigError
+from .results import SCHEMA_VERSION, ResultDocument, pick_deputy, scalar
 from .io import failure_reason, native_stderr, one_line, short  # noqa: F401 (re-exported: cli)
 from .metrics import max_axis_error
 from .models import MODEL_NAMES, get_model
@@ -320,9 +331,10 @@ def run_correct(problem: Problem, method: str, verify_orbits: Optional[float] = 
     ``verify_models``, e.g. ("truth",) for a sweep that needs only the truth metrics).
 
     Returns [(entry, trajectories or None)] per deputy; ``entry`` holds before/after states
-    (LVLH km, km/s), ``dv_kms``, ``dv_mps`` (its norm in m/s), ``dv_norm`` (its norm in the
-    body's velocity unit: km/s, or normalized units for body: normalized), ``predicted`` and, when
-    ``report_verify``, ``verify`` = {model: {metrics after..., before: {...}}}."""
+    (LVLH km, km/s), ``dv_mps`` (the impulse, LVLH, m/s: 1e-3 of the body's distance unit per
+    its time unit), ``dv_norm_mps`` (its norm), ``predicted`` and, when ``report_verify``,
+    ``verify`` = {model: {metrics after..., before: {...}}} and
+    ``predicted.drift_after_over_verify_m_per_orbit`` (the prediction over that span)."""
     from .corrections import DERIVED_FOR, CorrectionError, apply
 
     if not isinstance(method, str) or method not in CORRECT_METHODS:
@@ -361,9 +373,8 @@ def run_correct(problem: Problem, method: str, verify_orbits: Optional[float] = 
                               f"({one_line(exc, 100) or type(exc).__name__})") from None
         if not (np.all(np.isfinite(c.after)) and np.all(np.isfinite(c.dv_kms))):
             raise TaskFailure(f"method {method}, deputy {d.name}: the corrected state is not finite")
-        entry = {"name": d.name, "before": c.before, "after": c.after, "dv_kms": c.dv_kms,
-                 "dv_mps": float(np.linalg.norm(c.dv_kms) * 1e3), "dv_norm": float(np.linalg.norm(c.dv_kms)),
-                 "predicted": c.predicted}
+        entry = {"name": d.name, "before": np.asarray(c.before, float).tolist(), "after": np.asarray(c.after, float).tolist(),
+                 "dv_mps": c.dv_mps.tolist(), "dv_norm_mps": c.dv_norm_mps, "predicted": c.predicted}
         trajs = None
         if verify_orbits:
             if progress:
@@ -372,6 +383,10 @@ def run_correct(problem: Problem, method: str, verify_orbits: Optional[float] = 
                                      d if at_orbits == 0 else None, verify_models, deputy_name=d.name)
             if report_verify:
                 entry["verify"] = ver
+                if "drift_after_m_per_orbit" in c.predicted:  # + the model's own O(eps^2) acceleration over the span
+                    c.predicted["drift_after_over_verify_m_per_orbit"] = (
+                        c.predicted["drift_after_m_per_orbit"]
+                        + c.predicted.get("drift_growth_m_per_orbit_per_orbit", 0.0) * verify_orbits)
                 fails = verify_failures(ver)
                 if fails:
                     entry["failures"] = fails
@@ -379,17 +394,139 @@ def run_correct(problem: Problem, method: str, verify_orbits: Optional[float] = 
     return deps
 
 
+# --------------------------------------------------------------------------- documents and typed results
+PROPAGATE_UNITS = {"t_s": "s", "lvlh": "km, km/s (chief LVLH: x radial, y along-track, z normal)",
+                   "drift": "m/orbit", "dv_mps": "m/s"}
+
+
+def propagate_document(res: dict) -> dict:
+    """``formopt propagate``'s result.json from :func:`run_propagate`'s output: the sample times
+    ``t_s`` and each deputy's ``lvlh`` samples (numpy arrays; null for a failed deputy), its
+    metrics, the model, span and frame rate."""
+    ok = [d for d in res["deputies"] if d["traj"] is not None]
+    tr0 = ok[0]["traj"] if ok else None
+    return {"schema_version": SCHEMA_VERSION, "problem": res["problem"], "model": res["model"],
+            "model_description": res["model_description"], "orbits": res["orbits"],
+            "samples_per_orbit": res["samples_per_orbit"], "units": dict(PROPAGATE_UNITS),
+            "lvlh_frame_rate": tr0.frame_rate if tr0 is not None else None, "t_s": tr0.t if tr0 is not None else None,
+            "status": res["status"], "failures": res["failures"],
+            "deputies": [{"name": d["name"], "lvlh": d["traj"].lvlh if d["traj"] is not None else None, "metrics": d["metrics"],
+                          **({"f_rad": d["traj"].f} if d["traj"] is not None and d["traj"].f is not None else {})}
+                         for d in res["deputies"]]}
+
+
+def correct_document(problem: Problem, method: str, deps: list, *, at_orbits: float = 0.0,
+                     verify_orbits: Optional[float] = None, mean_orbit_term: bool = False) -> dict:
+    """``formopt correct``'s result.json from :func:`run_correct`'s output (module docstring)."""
+    from .corrections import DERIVED_FOR, EQUATIONS
+
+    entries = [e for e, _ in deps]
+    fails = [f for e in entries for f in e.get("failures", [])]
+    return {"schema_version": SCHEMA_VERSION, "problem": problem.name, "method": method, "equations": EQUATIONS[method],
+            "model_derived_for": DERIVED_FOR["ss_mean" if (method == "ss" and mean_orbit_term) else method],
+            "units": {"lvlh": "km, km/s at the problem's epoch (or after at_orbits of coasting in truth)", "dv_mps": "m/s",
+                      "drift": "m/orbit"},
+            "at_orbits": float(at_orbits), "verify_orbits": verify_orbits, "lvlh_frame_rate": problem.frame_rate,
+            "status": "failed" if fails else "ok", "failures": fails, "deputies": entries}
+
+
+class PropagationResult(ResultDocument):
+    """The typed result of a propagation (``formopt.api.propagate``): reads like the document
+    (:func:`propagate_document`; ``to_dict()`` is ``formopt propagate``'s result.json), tables
+    ("deputies": one row of metrics per deputy) and :meth:`trajectory`."""
+
+    TABLES = {"deputies": "deputies_table"}
+
+    def __init__(self, doc: dict, problem: Problem):
+        super().__init__(doc)
+        self.problem = problem
+
+    def deputies_table(self) -> list:
+        """The "deputies" table: the scalar metrics of each deputy, its final LVLH state (and the
+        per-axis max error against the reference model)."""
+        rows = []
+        for d in self._doc["deputies"]:
+            m = d["metrics"] or {}
+            row = {"deputy": d["name"], **{k: scalar(m.get(k)) for k in METRIC_KEYS}}
+            fin = m.get("final_lvlh")
+            for i, k in enumerate(("x_km", "y_km", "z_km", "vx_kms", "vy_kms", "vz_kms")):
+                row[f"final_{k}"] = None if fin is None else float(fin[i])
+            if "max_error_vs_reference_km" in m:
+                err = m["max_error_vs_reference_km"]
+                for i, ax in enumerate("xyz"):
+                    row[f"max_error_{ax}_km"] = None if err is None else float(err[i])
+            row["failed"] = bool(m.get("failed", False))
+            rows.append(row)
+        return rows
+
+    def trajectory(self, deputy=None, *, model: Optional[str] = None, orbits: Optional[float] = None,
+                   samples_per_orbit: Optional[int] = None):
+        """The deputy's state at the epoch flown in ``model`` (default: the document's model) over
+        ``orbits`` (default: the document's span): LvlhTrajectory (t_s, r_km (n, 3), v_kms (n, 3))."""
+        from .design.tables import fly_lvlh
+
+        k = pick_deputy(self.deputy_names(), deputy)
+        p = self.problem
+        return fly_lvlh(p.chief, p.deputies[k].lvlh, model=model or self._doc["model"],
+                        orbits=self._doc["orbits"] if orbits is None else orbits, rate=p.frame_rate,
+                        samples_per_orbit=samples_per_orbit or self._doc["samples_per_orbit"])
+
+
+class CorrectionResult(ResultDocument):
+    """The typed result of an analytical correction (``formopt.api.correct``): reads like the
+    document (:func:`correct_document`; ``to_dict()`` is ``formopt correct``'s result.json),
+    tables ("deputies": Δv and predicted / verified drift per deputy) and :meth:`trajectory`."""
+
+    TABLES = {"deputies": "deputies_table"}
+
+    def __init__(self, doc: dict, problem: Problem):
+        super().__init__(doc)
+        self.problem = problem
+
+    def deputies_table(self) -> list:
+        """The "deputies" table: Δv (LVLH components and norm, m/s), the predicted drift and the
+        drift before / after in every verification model (m/orbit)."""
+        rows = []
+        for e in self._doc["deputies"]:
+            dv = e["dv_mps"]
+            p = e.get("predicted") or {}
+            row = {"deputy": e["name"], "dv_x_mps": float(dv[0]), "dv_y_mps": float(dv[1]), "dv_z_mps": float(dv[2]),
+                   "dv_norm_mps": float(e["dv_norm_mps"]),
+                   "predicted_drift_before_m_per_orbit": scalar(p.get("drift_before_m_per_orbit")),
+                   "predicted_drift_after_m_per_orbit": scalar(p.get("drift_after_m_per_orbit"))}
+            for model, m in (e.get("verify") or {}).items():
+                row[f"{model}_drift_before_m_per_orbit"] = scalar((m.get("before") or {}).get("along_track_drift_m_per_orbit"))
+                row[f"{model}_drift_after_m_per_orbit"] = scalar(m.get("along_track_drift_m_per_orbit"))
+                row[f"{model}_drift_index_after_pct"] = scalar(m.get("drift_index_pct"))
+            rows.append(row)
+        return rows
+
+    def trajectory(self, deputy=None, *, model: str = "truth", orbits: Optional[float] = None, samples_per_orbit: int = 100):
+        """The corrected state (``after``) flown in ``model`` over ``orbits`` (default: the
+        document's verify_orbits, else 5) from the instant of the correction (after at_orbits of
+        coasting in truth: times from the epoch): LvlhTrajectory (t_s, r_km, v_kms)."""
+        from .design.tables import fly_lvlh
+
+        k = pick_deputy(self.deputy_names(), deputy)
+        p, at = self.problem, float(self._doc.get("at_orbits") or 0.0)
+        chief = coast(p, p.deputies[k].lvlh, at, p.deputies[k].name)[0] if at > 0 else p.chief
+        span = orbits if orbits is not None else (self._doc.get("verify_orbits") or 5.0)
+        return fly_lvlh(chief, self._doc["deputies"][k]["after"], model=model, orbits=span, rate=p.frame_rate,
+                        samples_per_orbit=samples_per_orbit, t0_s=at * p.chief.period)
+
+
 # --------------------------------------------------------------------------- one entry point
 def run_task(problem: Problem, task: str, options: Optional[dict] = None) -> dict:
     """Run ``task`` on ``problem`` with CLI-equivalent ``options``; a JSON-ready document.
 
     propagate: {model, orbits, samples, method, reference} (defaults: the problem's propagate
-    section) -> {deputies: [{name, metrics}]}; correct: {method, verify_orbits, solve_for,
-    at_orbits, mean_orbit_term, verify_models} -> {deputies: [entry]} (as ``formopt correct``'s result.json);
+    section) -> :func:`propagate_document` (``formopt propagate``'s result.json); correct: {method,
+    verify_orbits, solve_for, at_orbits, mean_orbit_term, verify_models} -> :func:`correct_document`
+    (``formopt correct``'s result.json);
     solve / compare: the design section -> :func:`formopt.design.solve_problem`'s document
     (``result.to_dict()``: the result.json of ``formopt solve``; solve options
     ``compare_warm_start`` (true / false; default: as the design says) and ``verify`` (default
-    true); compare adds ``analytical_methods`` and the comparison table ``rows``)."""
+    true); compare adds ``analytical_methods`` and ``comparison`` = {columns, rows})."""
     opts = dict(options or {})
     if task == "propagate":
         spec = problem.propagate
@@ -397,9 +534,7 @@ def run_task(problem: Problem, task: str, options: Optional[dict] = None) -> dic
                                                "options.orbits", "options.samples")
         model, method, ref = opts.pop("model", spec.model), opts.pop("method", "integrate"), opts.pop("reference", None)
         _no_more(opts, task)
-        res = run_propagate(problem, model, orbits, samples, method, ref)
-        return {"problem": res["problem"], "model": res["model"], "orbits": res["orbits"], "status": res["status"],
-                "failures": res["failures"], "deputies": [{"name": d["name"], "metrics": d["metrics"]} for d in res["deputies"]]}
+        return propagate_document(run_propagate(problem, model, orbits, samples, method, ref))
     if task == "correct":
         if "method" not in opts:
             raise ConfigError("options.method: missing (the correction to apply)")
@@ -412,9 +547,7 @@ def run_task(problem: Problem, task: str, options: Optional[dict] = None) -> dic
         method, vo, sf, at = opts.pop("method"), opts.pop("verify_orbits", None), opts.pop("solve_for", None), opts.pop("at_orbits", 0.0)
         _no_more(opts, task)
         deps = run_correct(problem, method, vo, sf, at, mot, verify_models=tuple(vm) if vm else None)
-        fails = [f for e, _ in deps for f in e.get("failures", [])]
-        return {"problem": problem.name, "status": "failed" if fails else "ok", "failures": fails,
-                "deputies": [e for e, _ in deps]}
+        return correct_document(problem, method, deps, at_orbits=at, verify_orbits=vo, mean_orbit_term=mot)
     if task in ("solve", "compare"):
         from .design import compare_problem, solve_problem
 
@@ -432,10 +565,7 @@ def run_task(problem: Problem, task: str, options: Optional[dict] = None) -> dic
             return solve_problem(problem, **kw).to_dict()
         if kw:
             raise ConfigError(f"options: {', '.join(sorted(kw))}: for task solve only (compare verifies everything)")
-        cmp = compare_problem(problem)
-        doc = cmp["result"].to_dict()
-        doc["comparison"] = {"columns": cmp["columns"], "rows": cmp["rows"]}
-        return doc
+        return compare_problem(problem)["result"].to_dict()
     raise ConfigError(f"task: expected one of {', '.join(TASKS)}, got {short(task)}")
 
 
@@ -446,4 +576,4 @@ def _no_more(opts: dict, task: str) -> None:
 
 __all__ = ["TASKS", "CORRECT_METHODS", "METRIC_KEYS", "IntegrationFailure", "TaskFailure", "guarded_propagate",
            "native_stderr", "check_orbits_samples", "model_for", "run_propagate", "coast", "verify_pair", "run_correct",
-           "run_task"]
+           "run_task", "propagate_document", "correct_document", "PropagationResult", "CorrectionResult"]

@@ -104,7 +104,8 @@ def test_mars_j2_reaches_the_ss_correction_and_the_truth_model(mars_file):
     s = 3 * j2 * re**2 * (1 + 3 * math.cos(2 * i)) / (8 * a**2)
     x0 = np.asarray(d["before"])[0]
     assert np.asarray(d["after"])[4] == pytest.approx(-2 * n * math.sqrt(1 + s) * x0, rel=1e-12)
-    assert d["dv_mps"] == pytest.approx(2.603e-4, abs=5e-7)            # 0.26 mm/s: Mars' J2 is 1.8x Earth's
+    assert d["dv_norm_mps"] == pytest.approx(2.603e-4, abs=5e-7)       # 0.26 mm/s: Mars' J2 is 1.8x Earth's
+    assert d["dv_mps"] == pytest.approx([0.0, -d["dv_norm_mps"], 0.0], abs=1e-15)   # the LVLH vector: along-track only
     truth = d["verify"]["truth"]
     removed = truth["before"]["along_track_drift_m_per_orbit"] - truth["along_track_drift_m_per_orbit"]
     predicted = d["predicted"]["drift_before_m_per_orbit"]           # -5.55 m/orbit in ss

@@ -34,7 +34,8 @@ def test_book_example_4_2_impulse_after_one_period(tmp_path):
     printed = [-0.015374, -0.084596, 0.109547, 0.00994, 0.021792, 0.011765]  # Eq. 4.58
     for v, p in zip(before, printed):  # within one unit of the last printed digit (x prints truncated: -0.0153748)
         assert abs(v - p) <= 10.0 ** -len(str(p).split(".")[1]), (v, p)
-    dv = np.array(d["dv_kms"])
+    dv = 1e-3 * np.array(d["dv_mps"])   # "m/s": 1e-3 of the normalized body's distance unit per its time unit
+    assert d["dv_norm_mps"] == pytest.approx(np.linalg.norm(d["dv_mps"]), rel=1e-15)
     assert np.allclose(dv, [-0.00037144, -0.00361606, -0.00003838], atol=6e-9)
     assert round(float(np.linalg.norm(dv)), 7) == 0.0036353
 

@@ -65,7 +65,7 @@ def _check_reproduced(path: Path, tmp_path: Path) -> dict:
 def test_document_is_self_contained(tmp_path):
     p = _shipped("hcw_reconfig_1to2km")
     doc = json.loads(_solved(p, tmp_path).read_text())
-    assert doc["schema_version"] == "1" and doc["frame_rate"] == p.frame_rate
+    assert doc["schema_version"] == "2" and doc["frame_rate"] == p.frame_rate
     assert doc["body_constants"] == {"name": p.body.name, "mu_km3_s2": p.body.mu, "re_km": p.body.re, "j2": p.body.j2}
     chief, rate = chief_from_document(doc)
     assert rate == p.frame_rate

@@ -38,7 +38,7 @@ SMALL = {
     "monte_carlo": {"n": 2, "seed": 7, "perturb": {"deputies[0].th_geometry.rho1": {"uniform": [-0.05, 0.05]}}},
     "task": "correct",
     "options": {"method": "sengupta", "verify_orbits": 1, "verify_models": ["truth"]},
-    "metrics": {"drift_pct": "deputies[0].verify.truth.drift_index_th_nominal_pct", "dv_mps": "deputies[0].dv_mps"},
+    "metrics": {"drift_pct": "deputies[0].verify.truth.drift_index_th_nominal_pct", "dv_mps": "deputies[0].dv_norm_mps"},
 }
 
 
@@ -283,7 +283,7 @@ def test_invalid_and_failing_cases_are_recorded(tmp_path, capsys):
     del d["monte_carlo"]
     d["set"] = {"chief.elements": {"a_km": 7200.0, "e": 0.1, "i_deg": 45.0, "f_deg": 0.0}}
     d["grid"] = {"chief.elements.e": [0.05, 0.2]}               # e = 0.2: perigee 5760 km, below the surface
-    d["metrics"] = {"dv_mps": "deputies[0].dv_mps", "typo": "deputies[0].verify.truht.drift_index_pct"}
+    d["metrics"] = {"dv_mps": "deputies[0].dv_norm_mps", "typo": "deputies[0].verify.truht.drift_index_pct"}
     p = write_sweep(tmp_path, d)
     assert main(["sweep", str(p), "--out", str(tmp_path / "o"), "--workers", "1", "-q"]) == 1
     rows = rows_of(tmp_path / "o" / "cases.csv")
@@ -474,7 +474,7 @@ def test_retry_failed_reruns_only_those(tmp_path):
     d["metrics"].pop("typo")
     p = write_sweep(tmp_path, d)       # a different sweep (columns differ): refused, nothing touched
     assert main(["sweep", str(p), "--out", str(tmp_path / "o"), "-q"]) == 2
-    d["metrics"]["typo"] = "deputies[0].dv_mps"   # same columns, fixed path: --retry-failed re-runs the 6 errors
+    d["metrics"]["typo"] = "deputies[0].dv_norm_mps"   # same columns, fixed path: --retry-failed re-runs the 6 errors
     p = write_sweep(tmp_path, d)
     assert main(["sweep", str(p), "--out", str(tmp_path / "o"), "--workers", "1", "-q", "--no-plots", "--retry-failed"]) == 0
     rows = rows_of(tmp_path / "o" / "cases.csv")

@@ -31,7 +31,7 @@ QUICK = {
     "grid": {"chief.elements.e": [0.1, 0.3], "deputies[0].th_geometry.rho0_km": [1.0, 2.0]},
     "task": "correct",
     "options": {"method": "th"},
-    "metrics": {"dv_mps": "deputies[0].dv_mps"},
+    "metrics": {"dv_mps": "deputies[0].dv_norm_mps"},
 }
 
 

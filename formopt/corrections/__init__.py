@@ -74,8 +74,10 @@ def _register(name, function, derived_for, equations, domain, options=()):
 class Correction:
     """Result of an analytical correction at one instant (LVLH, km, km/s).
 
-    dv_kms: the velocity change after - before (an impulse at that instant); position_change_km:
-    nonzero only when a position component was solved for (energy matching on x, y or z).
+    dv_mps: the velocity change after - before (an impulse at that instant), LVLH, m/s (3);
+    dv_norm_mps: its norm, m/s; position_change_km: nonzero only when a position component was
+    solved for (energy matching on x, y or z). ``dv_kms`` / ``dv_norm_kms`` (km/s) are internal:
+    the package's states are km, km/s (the public unit of a Δv is m/s).
     """
 
     method: str
@@ -87,11 +89,23 @@ class Correction:
     note: str = ""
 
     @property
+    def dv_mps(self) -> np.ndarray:
+        """The impulse, LVLH, m/s (3)."""
+        return 1e3 * self.dv_kms
+
+    @property
+    def dv_norm_mps(self) -> float:
+        """|dv|, m/s."""
+        return 1e3 * self.dv_norm_kms
+
+    @property
     def dv_kms(self) -> np.ndarray:
+        """Internal (km/s, the unit of the states): the impulse added to ``before``."""
         return self.after[3:] - self.before[3:]
 
     @property
     def dv_norm_kms(self) -> float:
+        """Internal (km/s): |dv_kms|."""
         return float(np.linalg.norm(self.dv_kms))
 
     @property
@@ -449,7 +463,7 @@ def apply(method: str, chief: Chief, x_lvlh, *, solve_for: Optional[str] = None,
     after, pred = entry.function(chief, x, **kw)
     corr = Correction(method=method, before=x, after=np.asarray(after, float), predicted=pred,
                       model=entry.derived_for, equations=entry.equations)
-    corr.predicted["dv_mps"] = corr.dv_norm_kms * 1e3
+    corr.predicted["dv_norm_mps"] = corr.dv_norm_mps
     return corr
 
 

@@ -18,7 +18,7 @@ from ..io import failure_reason, native_stderr
 from ..problem import Problem
 from ..truth_check import verify_in_truth
 from .common import say
-from .format import COMPARE_COLUMNS, compare_heading, compare_rows, table
+from .format import compare_columns, compare_heading, compare_rows, table
 from .registry import problem_type
 from .results import DesignResult
 from .spec import DesignSpec, parse_design
@@ -50,17 +50,19 @@ def solve_problem(problem: Problem, progress: Optional[Callable[[str], None]] = 
 
 def compare_problem(problem: Problem, progress: Optional[Callable[[str], None]] = None) -> dict:
     """Solve the problem and tabulate the analytical design against the optimized one:
-    Δv, truth drift, requirement residual, Ipopt iterations, optimality gap. Returns
-    {"problem", "type", "model", "status", "columns", "rows", "text", "result"} ("result": the
-    :class:`DesignResult`, with ``analytical_methods``)."""
+    Δv, truth drift, the headline requirement residual (a number named by its key), Ipopt
+    iterations, optimality gap. Returns {"problem", "type", "model", "status", "columns",
+    "rows", "text", "result"} ("result": the :class:`DesignResult`, with ``analytical_methods``
+    and ``comparison`` = {columns, rows}: ``result.to_dict()`` is ``formopt compare``'s
+    result.json, the solve document plus those two keys)."""
     res = solve_problem(problem, progress)
     spec = parse_design(problem.sections.get("design"), problem)
     res.analytical_methods = analytical_methods(problem, spec, progress)
     doc = res.to_dict()
-    rows = compare_rows(doc, res.analytical_methods)
+    cols, rows = compare_columns(doc), compare_rows(doc, res.analytical_methods)
+    res.comparison = {"columns": cols, "rows": rows}
     return {"problem": doc["problem"], "type": doc["type"], "model": doc["model"], "status": doc["status"],
-            "columns": list(COMPARE_COLUMNS), "rows": rows, "text": compare_heading(doc) + "\n" + table(COMPARE_COLUMNS, rows),
-            "result": res}
+            "columns": list(cols), "rows": rows, "text": compare_heading(doc) + "\n" + table(cols, rows), "result": res}
 
 
 def analytical_methods(problem: Problem, spec: DesignSpec, progress=None) -> dict:
@@ -89,10 +91,10 @@ def analytical_methods(problem: Problem, spec: DesignSpec, progress=None) -> dic
                 with native_stderr([]):
                     _, met = verify_in_truth(problem.chief, c.after, orbits, 60, rate=problem.frame_rate)
             except (RuntimeError, ArithmeticError) as exc:  # reported in the row, never raised
-                rows.append({"method": m, "total_dv_mps": c.dv_norm_kms * 1e3, "truth_drift_m_per_orbit": None,
+                rows.append({"method": m, "total_dv_mps": c.dv_norm_mps, "truth_drift_m_per_orbit": None,
                              "note": f"truth integration failed: {failure_reason(exc)}"[:60]})
                 continue
-            rows.append({"method": m, "total_dv_mps": c.dv_norm_kms * 1e3,
+            rows.append({"method": m, "total_dv_mps": c.dv_norm_mps,
                          "truth_drift_m_per_orbit": met["along_track_drift_m_per_orbit"], "note": f"1 impulse at t=0, {orbits:g} orbits"})
         out[d.name] = rows
     return out

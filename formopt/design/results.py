@@ -5,7 +5,9 @@ document too (``res["deputies"][0]["truth"]["passed"]``: a read-only Mapping ove
 so callers that index it keep working. The summary blocks of the document (``status``,
 ``solver``, ``analytical``, ``total_dv_mps``, ``lower_bound``) are computed from the typed parts,
 never stored twice. The trajectories kept for the separation check (:attr:`TruthResult.positions`)
-stay out of the document.
+stay out of the document. Tables (``table(name)`` / ``to_dataframe(name)``: "deputies",
+"strategies", "impulses") and ``trajectory(deputy, model=..., orbits=...)`` come from
+:mod:`formopt.results` and :mod:`formopt.design.tables`.
 
 Document (units in the names; "m" and "m/s" are 1e-3 of the body config's distance unit):
 {"problem", "type", "model", "status" ("ok" | "failed"), "failures", "horizon_orbits",
@@ -17,7 +19,8 @@ Document (units in the names; "m" and "m/s" are 1e-3 of the body config's distan
 "analytical", impulsive: "lower_bound", ["target_lvlh", "single_impulse"]}],
 ["warm_start_comparison"], ["min_separation_truth_km"], "solver": {"name", "status", "success",
 "iterations", "wall_s", "solves", "runs"}, "analytical": {"method", "total_dv_mps", "truth"},
-"total_dv_mps", "lower_bound", "wall_s_total", [compare: "analytical_methods"], "schema_version",
+"total_dv_mps", "lower_bound", "wall_s_total", [compare: "analytical_methods", "comparison" {"columns", "rows"}],
+"schema_version",
 [self-contained (:func:`problem_header`): "body_constants" {"name", "mu_km3_s2", "re_km", "j2"},
 "frame_rate", "chief" also {"r_eci_km", "v_eci_kms", "elements"}, impulsive: "requirement"]}
 (build_s: the NLP build time this call paid; 0 when a cached build of the same shape was reused).
@@ -48,7 +51,7 @@ class _Absent:
 
 ABSENT: Any = _Absent()
 
-SCHEMA_VERSION = "1"  # the result.json document's version: raised when a key changes meaning or is removed
+from ..results import SCHEMA_VERSION  # noqa: E402 (one version for every result.json; re-exported)
 
 UNITS = {"dv_mps": "m/s (1e-3 of the body's distance unit per its time unit)", "t_s": "s from the epoch",
          "lvlh": "km, km/s; chief LVLH (x radial, y along-track, z normal)"}
@@ -225,7 +228,9 @@ class DesignResult(Mapping):
 
     # ------------------------------------------------------------ derived blocks
     @property
+    comparison: Any = ABSENT                            # compare: {"columns", "rows"} (formopt.design.format)
     def status(self) -> str:
+    chief_obj: Any = field(default=None, repr=False)    # the problem's Chief (describe()); not in the document
         return "ok" if not self.failures else "failed"
 
     @property
@@ -276,6 +281,7 @@ class DesignResult(Mapping):
         if self.header is not ABSENT:
             d["body_constants"] = dict(self.header["body_constants"])
             d["frame_rate"] = self.header["frame_rate"]
+        _put(d, "comparison", self.comparison)
             _put(d, "requirement", self.header.get("requirement", ABSENT))
         return d
 
@@ -287,7 +293,94 @@ class DesignResult(Mapping):
 
     # ------------------------------------------------------------ read like the document
     def __getitem__(self, key):
+        self.chief_obj = problem.chief
         return self.to_dict()[key]
+
+    # ------------------------------------------------------------ tables and trajectories (formopt.design.tables)
+    TABLES = {"deputies": "deputies_table", "strategies": "strategies_table", "impulses": "impulses_table"}
+
+    def table(self, name: Optional[str] = None) -> list:
+        """Rows (dicts) of table ``name``: "deputies" (default: one row per deputy: Δv, truth
+        drift, requirement residuals, Ipopt, analytical warm start, bound ratio), "strategies"
+        (the compare table: every analytical method (compare only), the warm start, the single
+        impulse, the optimized design) or "impulses" (one row per impulse: t_s, dv_x/y/z_mps,
+        dv_norm_mps)."""
+        from ..results import ResultDocument
+
+        return ResultDocument.table(self, name)
+
+    def to_dataframe(self, table: Optional[str] = None):
+        """:meth:`table` as a pandas DataFrame (the pandas extra; a one-line error without it)."""
+        from ..results import dataframe
+
+        return dataframe(self.table(table))
+
+    def deputies_table(self) -> list:
+        """The "deputies" table: one row per deputy (Δv m/s, truth drift m/orbit, the numeric
+        requirement residuals by their keys, Ipopt, the analytical warm start, the bound ratio)."""
+        from ..results import scalar
+
+        rows = []
+        for d in self.to_dict()["deputies"]:
+            tr, a, lb = d["truth"], d.get("analytical") or {}, d.get("lower_bound") or {}
+            row = {"deputy": d["name"], "total_dv_mps": scalar(d["total_dv_mps"]), "impulses": len(d["impulses"]),
+                   "truth_drift_m_per_orbit": scalar(tr.get("along_track_drift_m_per_orbit")), "truth_passed": tr.get("passed")}
+            for k, v in (tr.get("requirement_residual") or {}).items():
+                if k != "along_track_drift_m_per_orbit":
+                    row[k] = scalar(v)
+            row.update(ipopt_status=d["solver"].get("status"), iterations=d["solver"].get("iterations"),
+                       analytical_method=a.get("method"), analytical_dv_mps=scalar(a.get("total_dv_mps")),
+                       analytical_truth_drift_m_per_orbit=scalar((a.get("truth") or {}).get("along_track_drift_m_per_orbit")),
+                       lb_ratio=scalar(lb.get("ratio")) if lb.get("available") else None)
+            rows.append(row)
+        return rows
+
+    def strategies_table(self) -> list:
+        """The "strategies" table: the compare rows (formopt.design.format.compare_rows) as dicts."""
+        from .format import compare_columns, compare_rows
+
+        doc = self.to_dict()
+        if self.comparison is not ABSENT:
+            cols, rows = self.comparison["columns"], self.comparison["rows"]
+        else:
+            cols, rows = compare_columns(doc), compare_rows(doc, {})
+        return [dict(zip(cols, r)) for r in rows]
+
+    def impulses_table(self) -> list:
+        """The "impulses" table: one row per impulse (deputy, t_s, dv_x/y/z_mps, dv_norm_mps)."""
+        rows = []
+        for d in self.to_dict()["deputies"]:
+            for k, i in enumerate(d["impulses"]):
+                dv = np.asarray(i["dv_mps"], float)
+                rows.append({"deputy": d["name"], "impulse": k, "t_s": float(i["t_s"]), "dv_x_mps": float(dv[0]),
+                             "dv_y_mps": float(dv[1]), "dv_z_mps": float(dv[2]), "dv_norm_mps": float(np.linalg.norm(dv))})
+        return rows
+
+    def trajectory(self, deputy=None, *, model: str = "truth", orbits: Optional[float] = None, samples_per_orbit: int = 100):
+        """The designed state of ``deputy`` (name or index; None: the only one) flown in ``model``
+        (:func:`formopt.design.tables.fly_lvlh`): shooting the designed initial state, keeping /
+        reconfiguration the initial state with the optimized impulses. ``orbits``: default the
+        verification span (shooting) or the horizon. Returns
+        :class:`~formopt.design.tables.LvlhTrajectory` (t_s, r_km (n, 3), v_kms (n, 3), LVLH)."""
+        from ..results import pick_deputy
+        from .tables import chief_from_header, fly_lvlh
+
+        doc = self.to_dict()
+        k = pick_deputy([d["name"] for d in doc["deputies"]], deputy)
+        d = doc["deputies"][k]
+        chief = self.chief_obj
+        if chief is None:
+            if self.header is ABSENT:
+                raise ValueError("trajectory: this result has no chief (not made by solve_problem)")
+            chief = chief_from_header(self.header["body_constants"], self.header["chief"])
+        rate = self.header["frame_rate"] if self.header is not ABSENT else "exact"
+        if self.type == "shooting":
+            x0, imps = d["designed_lvlh"], []
+            span = orbits if orbits is not None else (self.verify_orbits or self.horizon_orbits)
+        else:
+            x0, imps = d["initial_lvlh"], [(i["t_s"], i["dv_mps"]) for i in d["impulses"]]
+            span = orbits if orbits is not None else self.horizon_orbits
+        return fly_lvlh(chief, x0, model=model, orbits=span, rate=rate, impulses_mps=imps, samples_per_orbit=samples_per_orbit)
 
     def __iter__(self):
         return iter(self.to_dict())

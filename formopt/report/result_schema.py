@@ -35,9 +35,10 @@ METRICS = {
 }
 PROPAGATE = {
     "$schema": "https://json-schema.org/draft/2020-12/schema", "title": "formopt propagate result.json",
-    "type": "object", "required": ["problem", "model", "t_s", "deputies", "lvlh_frame_rate"],
+    "type": "object", "required": ["schema_version", "problem", "model", "orbits", "t_s", "deputies", "lvlh_frame_rate"],
     "properties": {
-        "problem": {"type": "string"}, "model": {"type": "string"},
+        "schema_version": {"type": "string"}, "problem": {"type": "string"}, "model": {"type": "string"},
+        "orbits": {"type": "number"}, "samples_per_orbit": {"type": "integer"},
         "lvlh_frame_rate": {"enum": ["exact", "ginn", "model", None]},  # null: every deputy failed
         "t_s": NULLABLE({"type": "array", "items": {"type": "number"}, "minItems": 2}), **STATUS,
         "deputies": {"type": "array", "minItems": 1, "items": {
@@ -50,12 +51,16 @@ VERIFY_ENTRY = {"type": "object", "required": ["along_track_drift_m_per_orbit", 
                                "before": {"type": "object", "properties": {"along_track_drift_m_per_orbit": NUM, **FAILURE}}}}
 CORRECT = {
     "$schema": "https://json-schema.org/draft/2020-12/schema", "title": "formopt correct result.json",
-    "type": "object", "required": ["method", "deputies"],
+    "type": "object", "required": ["schema_version", "problem", "method", "model_derived_for", "at_orbits", "status", "deputies"],
     "properties": {
-        "method": {"enum": _methods()}, **STATUS,
+        "schema_version": {"type": "string"}, "problem": {"type": "string"}, "method": {"enum": _methods()}, **STATUS,
+        "model_derived_for": {"type": "string"}, "at_orbits": {"type": "number"}, "verify_orbits": NUM,
         "deputies": {"type": "array", "minItems": 1, "items": {
-            "type": "object", "required": ["name", "before", "after", "dv_kms", "predicted"],
-            "properties": {"name": {"type": "string"}, "before": VEC(6), "after": VEC(6), "dv_kms": VEC(3),
+            "type": "object", "required": ["name", "before", "after", "dv_mps", "dv_norm_mps", "predicted"],
+            "not": {"anyOf": [{"required": ["dv_kms"]}, {"required": ["dv_norm"]}]},   # schema 1 keys, gone
+            "properties": {"name": {"type": "string"}, "before": VEC(6), "after": VEC(6),
+                           "dv_mps": dict(VEC(3), description="the impulse after - before, LVLH, m/s"),
+                           "dv_norm_mps": {"type": "number", "minimum": 0, "description": "|dv|, m/s"},
                            "predicted": {"type": "object"}, "failures": {"type": "array", "items": {"type": "string"}},
                            "verify": {"type": "object", "required": ["truth"], "properties": {"truth": VERIFY_ENTRY},
                                       "additionalProperties": VERIFY_ENTRY}}}},
@@ -106,12 +111,19 @@ SOLVE = {
         "lower_bound": {"type": ["object", "null"]},
     },
 }
-COMPARE = {
-    "$schema": "https://json-schema.org/draft/2020-12/schema", "title": "formopt compare result.json",
-    "type": "object", "required": ["problem", "type", "model", "status", "columns", "rows", "result"],
-    "properties": {"columns": {"type": "array", "items": {"type": "string"}}, "rows": {"type": "array", "items": {"type": "array"}},
-                   "result": SOLVE},
-}
+CELL = {"type": ["number", "string", "boolean", "null"]}
+COMPARISON = {"type": "object", "required": ["columns", "rows"],
+              "description": "the analytical-vs-optimized table: a residual column holds a number in the unit its name "
+                             "gives (e.g. box_max_error_km); free text only in 'note'",
+              "properties": {"columns": {"type": "array", "items": {"type": "string"}, "contains": {"const": "total_dv_mps"}},
+                             "rows": {"type": "array", "items": {"type": "array", "items": CELL}}}}
+ANALYTICAL_METHODS = {"type": "object", "additionalProperties": {"type": "array", "items": {
+    "type": "object", "required": ["method", "total_dv_mps", "truth_drift_m_per_orbit"],
+    "properties": {"method": {"type": "string"}, "total_dv_mps": NUM, "truth_drift_m_per_orbit": NUM, "note": {"type": "string"}}}}}
+# one document shape per command: compare writes the solve document plus the comparison at top level
+COMPARE = dict(SOLVE, title="formopt compare result.json", required=SOLVE["required"] + ["comparison", "analytical_methods"],
+               properties=dict(SOLVE["properties"], comparison=COMPARISON, analytical_methods=ANALYTICAL_METHODS),
+               **{"not": {"required": ["result"]}})
 FIGURE = {"type": "object", "required": ["stored", "recomputed", "rel_diff"],
           "properties": {"stored": {}, "recomputed": {}, "rel_diff": NUM}}
 VERIFY = {
