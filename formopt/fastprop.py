@@ -104,7 +104,7 @@ from .cache import register
 from .elements import Chief
 from .frames import RATES, eci_to_lvlh_batch, lvlh_dcm, lvlh_rate
 from .multistep import ORDERS, cowell_weights, start_weights, stormer_weights, velocity_weights
-from .propagate import Trajectory
+from .trajectory import Trajectory
 
 DEFAULT_ORDER = 10
 DEFAULT_TOL_KM = 1e-6   # target max relative-position error (km): 1 mm

@@ -27,7 +27,6 @@ Schweighart-Sedwick solution, Yamanaka-Ankersen STM) are evaluated directly with
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Optional
 
 import casadi as ca
@@ -37,6 +36,7 @@ from .cache import register
 from .elements import Chief, M_from_f, f_from_M
 from .frames import lvlh_to_th
 from .models import Model
+from .trajectory import Trajectory
 
 DEFAULT_RTOL = 1e-13
 DEFAULT_ATOL = 1e-13
@@ -46,41 +46,6 @@ METHODS = ("auto", "fast", "integrate", "cvodes", "analytic")
 # cvodes integrators by (model, outputs, tolerances), least recently used evicted
 # (formopt.cache: FORMOPT_INTEGRATOR_CACHE, default 256; was insertion-order eviction at 257)
 _INTEGRATORS = register("integrator")
-
-
-@dataclass
-class Trajectory:
-    """Sampled relative trajectory of one deputy.
-
-    t: (N,) s from the epoch; f: (N,) chief true anomaly (rad) for the TH models, else None;
-    lvlh: (N, 6) deputy LVLH state (km, km/s); state: (N, nx) model state;
-    eci_chief / eci_deputy: (N, 6) ECI states where the model has them (truth, nonlinear);
-    period: the chief's osculating period at epoch (s), the unit of "orbits";
-    frame_rate: how LVLH velocities were formed ("exact" / "ginn" for ECI models, "model" when
-    the model is written in LVLH); method: "sc10-compiled" / "sc10" (formopt.fastprop),
-    "cvodes" or "analytic";
-    integration_error_km: estimated max relative-position integration error over the span
-    (km; fastprop: step doubling + round-off bound; cvodes: difference from a 10x looser run;
-    analytic: 0.0), None when not estimated; steps_per_orbit: fixed-step methods only.
-    """
-
-    model: str
-    t: np.ndarray
-    lvlh: np.ndarray
-    state: np.ndarray
-    period: float
-    frame_rate: str
-    method: str
-    f: Optional[np.ndarray] = None
-    eci_chief: Optional[np.ndarray] = None
-    eci_deputy: Optional[np.ndarray] = None
-    integration_error_km: Optional[float] = None
-    steps_per_orbit: Optional[float] = None
-
-    @property
-    def orbits(self) -> np.ndarray:
-        """Sample times in chief orbits, t / period (N,)."""
-        return self.t / self.period
 
 
 def integrator(model: Model, n_out, rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL) -> ca.Function:
@@ -232,7 +197,7 @@ def propagate(model: Model, chief: Chief, x0_lvlh, orbits: float = 1.0, samples_
     if method == "fast" and t_s is not None and not _uniform(t):
         method = "integrate"
     if method == "fast":
-        from . import fastprop  # lazy: fastprop imports Trajectory from here
+        from . import fastprop  # lazy: fastprop's kernels are built on first use
 
         rate = model.extra.get("rate", "exact")
         K = float(t[-1] / chief.period)

@@ -23,7 +23,7 @@ LAYERS = [
     ("formopt.design", 6),
     ("formopt.problem", 5),
     ("formopt.nlp", 4),
-    ("formopt.propagate", 3), ("formopt.fastprop", 3), ("formopt.flight", 3), ("formopt.truth_check", 3),
+    ("formopt.propagate", 3), ("formopt.fastprop", 3), ("formopt.trajectory", 3), ("formopt.flight", 3), ("formopt.truth_check", 3),
     ("formopt.metrics", 3), ("formopt.periods", 3), ("formopt.reference", 3), ("formopt.lowerbound", 3),
     ("formopt.keeping_bound", 3),
     ("formopt.corrections", 2),
@@ -39,7 +39,6 @@ LAYERS = [
 # that is no longer true (so the list only shrinks).
 KNOWN_CYCLES = {
     frozenset({"formopt.io", "formopt.constants"}),        # constants.load_body / _is_body import io.load_yaml
-    frozenset({"formopt.fastprop", "formopt.propagate"}),  # fastprop imports propagate.Trajectory; propagate calls fastprop
 }
 KNOWN_PRIVATE: set = set()
 KNOWN_UPWARD = {
