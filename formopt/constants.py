@@ -169,6 +169,10 @@ MAX_SAMPLES_PER_ORBIT = 20_000    # propagate.samples, --samples
 MAX_SAMPLES_TOTAL = 2_000_000     # orbits x samples per orbit of one propagation (memory: ~100 B per sample)
 MAX_DEPUTIES = 1000               # deputies of one problem
 MAX_HORIZON_ORBITS = 200.0        # design.horizon_orbits (NLP size)
+MAX_SCP_HORIZON_ORBITS = 2000.0   # design.horizon_orbits / horizon_days of keeping on the long-horizon engine (scp):
+                                  # its cost is linear in the horizon (90 days of a 6892 km LEO = 1366 orbits)
+MAX_SCP_STEPS = 600_000           # keeping on the scp engine: horizon_orbits x steps_per_orbit (numeric passes, memory)
+MAX_SCP_IMPULSES = 6000           # keeping on the scp engine: impulses (periodic schedules: every_orbits)
 MAX_STEPS_PER_ORBIT = 5000        # design.steps_per_orbit
 MAX_NLP_STEPS = 20_000            # design.horizon_orbits x steps_per_orbit (NLP size: memory)
 MAX_IMPULSES = 200                # design.impulses.count
@@ -185,10 +189,14 @@ LIMITS = {
     "MAX_SAMPLES_PER_ORBIT": (MAX_SAMPLES_PER_ORBIT, "propagate.samples, --samples"),
     "MAX_SAMPLES_TOTAL": (MAX_SAMPLES_TOTAL, "orbits x samples per orbit of one propagation"),
     "MAX_DEPUTIES": (MAX_DEPUTIES, "deputies of one problem"),
-    "MAX_HORIZON_ORBITS": (MAX_HORIZON_ORBITS, "design.horizon_orbits"),
+    "MAX_HORIZON_ORBITS": (MAX_HORIZON_ORBITS, "design.horizon_orbits (shooting, reconfiguration, keeping on the full NLP)"),
+    "MAX_SCP_HORIZON_ORBITS": (MAX_SCP_HORIZON_ORBITS, "design.horizon_orbits / horizon_days of keeping on the long-horizon "
+                                                       "engine (design.engine scp)"),
     "MAX_STEPS_PER_ORBIT": (MAX_STEPS_PER_ORBIT, "design.steps_per_orbit"),
     "MAX_NLP_STEPS": (MAX_NLP_STEPS, "design.horizon_orbits x steps per orbit (NLP size)"),
-    "MAX_IMPULSES": (MAX_IMPULSES, "design.impulses.count"),
+    "MAX_SCP_STEPS": (MAX_SCP_STEPS, "design.horizon_orbits x steps per orbit of keeping on the long-horizon engine"),
+    "MAX_IMPULSES": (MAX_IMPULSES, "design.impulses.count (full NLP)"),
+    "MAX_SCP_IMPULSES": (MAX_SCP_IMPULSES, "impulses of keeping on the long-horizon engine (every_orbits schedules)"),
     "MAX_SWEEP_CASES": (MAX_SWEEP_CASES, "cases of one sweep file (grid cases x Monte Carlo n)"),
     "MAX_WORKERS": (MAX_WORKERS, "formopt sweep --workers"),
 }

@@ -11,7 +11,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .constants import LIMITS, MAX_HORIZON_ORBITS, MAX_IMPULSES, MAX_ORBITS, MAX_SAMPLES_PER_ORBIT, MAX_STEPS_PER_ORBIT
+from .constants import (LIMITS, MAX_HORIZON_ORBITS, MAX_IMPULSES, MAX_ORBITS, MAX_SAMPLES_PER_ORBIT, MAX_SCP_HORIZON_ORBITS,
+                        MAX_STEPS_PER_ORBIT)
 
 
 def _names(kind: str) -> str:
@@ -121,7 +122,18 @@ FIELDS: tuple[Field, ...] = (
     F("design.warm_start", "-", "per model (measured, notes/warm_start.md): " + _warm_defaults(),
       _names("methods") + " | none", "initial guess of the NLP"),
     F("design.horizon_orbits", "chief orbits", "shooting: 1 (Keplerian) / 2 (J2); else required",
-      f"> 0, <= {MAX_HORIZON_ORBITS:g} (whole for shooting); x steps_per_orbit <= MAX_NLP_STEPS", "horizon"),
+      f"> 0, <= {MAX_HORIZON_ORBITS:g} (whole for shooting); x steps_per_orbit <= MAX_NLP_STEPS; keeping on the scp "
+      f"engine <= {MAX_SCP_HORIZON_ORBITS:g}, x steps_per_orbit <= MAX_SCP_STEPS", "horizon"),
+    F("design.horizon_days", "days", "-", "> 0 (keeping only; not with horizon_orbits)",
+      "keeping horizon in days (86400 s), converted to chief orbits (osculating period at the epoch)"),
+    F("design.engine", "-", "auto", "auto | full_nlp | scp",
+      "keeping: full_nlp = RK4 inside one Ipopt NLP (formopt.nlp.keeping; free times, joint deputies); scp = "
+      "sequential linearization, cost linear in the horizon (formopt.nlp.keeping_scp); auto = scp for a periodic "
+      "schedule, a horizon > 20 orbits, design.safety, reference nominal or size_fraction, else full_nlp"),
+    F("design.safety", "-", "none", "mapping", "keeping (scp): passive safety"),
+    F("design.safety.min_rn_separation_km", "km", "(required)", "> 0",
+      "minimum distance from the chief in the radial / cross-track plane at every box sample (e/i-vector "
+      "separation; linearized about each iterate, checked again in truth)"),
     F("design.solver", "-", "solver_ipopt", "configs/solver_*.yaml name, a path (relative: to the problem file's folder) "
       "or a mapping {name, options}", "Ipopt settings"),
     F("design.solver.name", "-", "solver_ipopt", "as design.solver", "the solver config the options override"),
@@ -142,11 +154,29 @@ FIELDS: tuple[Field, ...] = (
     F("design.impulses.free_times", "-", "false", "bool", "times are decision variables"),
     F("design.impulses.window_orbits", "chief orbits", "[0, horizon]", "[t_min, t_max]", "free-time window"),
     F("design.impulses.min_gap_orbits", "chief orbits", "0", ">= 0", "minimum spacing of free times"),
+    F("design.impulses.every_orbits", "chief orbits", "-", "> 0 (fractions allowed: 0.5 = two phases per orbit); not "
+      "with count / times_orbits / free_times", "periodic schedule: impulses at offset, offset + every, ... < horizon"),
+    F("design.impulses.offset_orbits", "chief orbits", "0", ">= 0, < horizon", "time of the first periodic impulse"),
     F("design.requirement", "-", "(required for keeping)", "mapping", "keeping requirement"),
     F("design.requirement.type", "-", "(required)", "energy_match | no_drift | box", "requirement type"),
-    F("design.requirement.tolerance_km", "km", "(required for box)", "> 0", "box half-size"),
+    F("design.requirement.tolerance_km", "km", "(required for box, or size_fraction)",
+      "> 0, or a mapping {radial, along_track, cross_track}",
+      "box half-size: a number bounds the 3-D distance |r - r_ref|, the mapping each LVLH axis. A per-axis box "
+      "needs at least two manoeuvre phases per orbit: an impulse leaves the radial and cross-track position at its "
+      "own phase one orbit later unchanged, and J2 moves the radial position ~1 m per orbit in LEO"),
+    F("design.requirement.tolerance_km.radial", "km", "(required)", "> 0", "radial (x) half-size"),
+    F("design.requirement.tolerance_km.along_track", "km", "(required)", "> 0", "along-track (y) half-size"),
+    F("design.requirement.tolerance_km.cross_track", "km", "(required)", "> 0", "cross-track (z) half-size"),
+    F("design.requirement.size_fraction", "-", "-", "(0, 1], not with tolerance_km (scp engine)",
+      "per-axis half-size = this fraction of each deputy's size (largest |r_ref| over the reference's first orbit)"),
+    F("design.requirement.reference", "-", "target if given, else the given state corrected by the warm start",
+      "nominal | given | target",
+      "box reference: nominal = the deputy's geometry as its periodic curve (HCW-given deputies: the periodic part "
+      "of Ginn Eq. 4.15 through the given state at the chief's mean argument-of-latitude rate in truth; th_geometry: "
+      "the periodic TH orbit at the chief's anomalistic mean motion); given / target = that state coasting"),
     F("design.requirement.samples_per_orbit", "per orbit", "20", "integer >= 1", "box sampling"),
-    F("design.requirement.from_orbits", "chief orbits", "last impulse", "0..horizon", "box holds from this time"),
+    F("design.requirement.from_orbits", "chief orbits", "last impulse (every_orbits: the first)", "0..horizon",
+      "box holds from this time"),
     F("design.requirement.drift_orbits", "chief orbits", "2", "integer >= 2", "no_drift: orbits of the drift estimate"),
     F("design.target", "-", "-", "mapping", "reconfiguration / box: target relative orbit at the epoch (one deputy)"),
     F("design.target.lvlh", "-", "-", "mapping", "LVLH state"),

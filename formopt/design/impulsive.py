@@ -16,7 +16,7 @@ from typing import Optional
 
 import numpy as np
 
-from ..constants import MAX_IMPULSES
+from ..constants import MAX_IMPULSES, MAX_SCP_IMPULSES
 from ..io import short
 from ..nlp.ipopt import build_count
 from ..nlp.keeping import ImpulsePlan, impulsive_solver
@@ -62,7 +62,9 @@ def _parse_plan(c, raw: dict, H: float) -> Optional[ImpulsePlan]:
         c.add(f"{P}.impulses", f"expected a mapping, got {type(imp).__name__}")
         return None
     Q = f"{P}.impulses"
-    c.unknown(imp, {"count", "times_orbits", "free_times", "window_orbits", "min_gap_orbits"}, Q)
+    c.unknown(imp, {"count", "times_orbits", "free_times", "window_orbits", "min_gap_orbits", "every_orbits", "offset_orbits"}, Q)
+    if "every_orbits" in imp or "offset_orbits" in imp:
+        return _parse_periodic(c, imp, Q, H)
     if "count" not in imp:
         c.add(f"{Q}.count", "missing")
     count = c.integer(imp, "count", Q, lo=1, hi=MAX_IMPULSES)
@@ -96,6 +98,37 @@ def _parse_plan(c, raw: dict, H: float) -> Optional[ImpulsePlan]:
             c.add(f"{Q}.min_gap_orbits", f"{count} impulses {gap:g} orbits apart do not fit the window {win}")
         return ImpulsePlan(count=count, free_times=True, window_orbits=(float(win[0]), float(win[1])), min_gap_orbits=gap)
     return None
+
+
+def periodic_times(every: float, offset: float, H: float) -> list:
+    """Impulse times (orbits) of a periodic schedule: offset, offset + every, ... strictly
+    before the horizon H (an impulse at the end of the horizon changes nothing it keeps)."""
+    n = int(np.floor((H - offset) / every - 1e-9)) + 1
+    return [offset + k * every for k in range(max(n, 0)) if offset + k * every < H - 1e-9]
+
+
+def _parse_periodic(c, imp: dict, Q: str, H: float) -> Optional[ImpulsePlan]:
+    """``{every_orbits: k, offset_orbits: o}``: impulses at o, o + k, o + 2k, ... < horizon (k > 0,
+    fractions allowed: 0.5 = two manoeuvre phases per orbit)."""
+    for k in ("count", "times_orbits", "free_times", "window_orbits", "min_gap_orbits"):
+        if k in imp:
+            c.add(f"{Q}.{k}", "not with every_orbits (a periodic schedule: its count follows from the horizon)")
+    if "every_orbits" not in imp:
+        c.add(f"{Q}.every_orbits", "missing (offset_orbits needs every_orbits)")
+        return None
+    every = c.number(imp, "every_orbits", Q, lo=0.0, lo_open=True)
+    offset = c.number(imp, "offset_orbits", Q, lo=0.0, default=0.0)
+    if every is None or offset is None:
+        return None
+    if offset >= H:
+        c.add(f"{Q}.offset_orbits", f"expected < horizon_orbits = {H:g}, got {offset:g}")
+        return None
+    n_est = (H - offset) / every
+    if n_est > MAX_SCP_IMPULSES:
+        c.add(f"{Q}.every_orbits", f"{n_est:.6g} impulses over the horizon: at most {MAX_SCP_IMPULSES} (MAX_SCP_IMPULSES)")
+        return None
+    times = periodic_times(every, offset, H)
+    return ImpulsePlan(count=len(times), times_orbits=times, every_orbits=float(every), offset_orbits=float(offset))
 
 
 def _parse_targets(c, raw: dict, spec, names: list) -> None:

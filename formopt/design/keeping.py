@@ -15,10 +15,11 @@ t_keep, r_ref flown in truth, <= tolerance_km + position_km.
 from __future__ import annotations
 
 import sys
+from typing import Optional
 
 import numpy as np
 
-from ..constants import MAX_HORIZON_ORBITS, MAX_STEPS_PER_ORBIT
+from ..constants import MAX_HORIZON_ORBITS, MAX_IMPULSES, MAX_NLP_STEPS, MAX_STEPS_PER_ORBIT
 from ..models import MODEL_NAMES, get_model
 from ..nlp.keeping import ImpulsePlan, Requirement, impulsive_solver
 from ..io import short
@@ -26,19 +27,82 @@ from ..problem import Problem
 from . import impulsive
 from .common import deputy_periapsis_times, warm_state
 from .results import AlternativeDesign, Impulse
-from .truth import truth_flight
+from .truth import truth_flight, unverified
 
-KEYS = impulsive.KEYS | {"requirement"}
+KEYS = impulsive.KEYS | {"requirement", "engine", "safety"}
 REQUIREMENTS = ("energy_match", "no_drift", "box")
+REFERENCES = ("nominal", "given", "target")
+ENGINES = ("auto", "full_nlp", "scp")
+AXES = ("radial", "along_track", "cross_track")
+LONG_ORBITS = 20.0  # engine auto: horizons beyond this many orbits go to the scp engine
 analytical_methods_apply = True
 default_horizon = impulsive.default_horizon
 
 
 def parse(c, raw: dict, spec, ctx) -> None:
     impulsive.parse(c, raw, spec, ctx, sys.modules[__name__])
+    _parse_safety(c, raw, spec)
+    _choose_engine(c, raw, spec)
+
+
+def _parse_safety(c, raw: dict, spec) -> None:
+    """``design.safety: {min_rn_separation_km: d}`` (passive safety: radial / cross-track distance)."""
+    if "safety" not in raw:
+        return
+    sf = raw["safety"]
+    if not isinstance(sf, dict):
+        c.add("design.safety", f"expected a mapping {{min_rn_separation_km}}, got {short(sf)}")
+        return
+    c.unknown(sf, {"min_rn_separation_km"}, "design.safety")
+    if "min_rn_separation_km" not in sf:
+        c.add("design.safety.min_rn_separation_km", "missing (km)")
+    spec.min_rn_separation_km = c.number(sf, "min_rn_separation_km", "design.safety", lo=0.0, lo_open=True)
+
+
+def _choose_engine(c, raw: dict, spec) -> None:
+    """``design.engine``: full_nlp (formopt.nlp.keeping: RK4 inside Ipopt, exact Hessian; free
+    times, joint deputies), scp (formopt.nlp.keeping_scp: sequential linearization, cost linear
+    in the horizon) or auto: scp for a periodic schedule, a horizon beyond LONG_ORBITS orbits, a
+    safety bound, a nominal reference or a size-fraction tolerance; full_nlp otherwise (the
+    shipped 10-orbit problems: both engines give the same optimum there, tests/test_keeping_long.py)."""
+    P = "design"
+    eng = c.choice(raw, "engine", P, ENGINES, "auto")
+    spec.engine_given = eng
+    plan, req = spec.impulses, spec.requirement
+    if plan is None or req is None:
+        return
+    needs_scp = [why for cond, why in [
+        (plan.every_orbits is not None, "a periodic schedule (impulses.every_orbits)"),
+        (spec.horizon_orbits > LONG_ORBITS, f"a horizon beyond {LONG_ORBITS:g} orbits"),
+        (spec.min_rn_separation_km is not None, "design.safety"),
+        (req.reference == "nominal", "requirement.reference nominal"),
+        (req.size_fraction is not None, "requirement.size_fraction")] if cond]
+    scp_blockers = [why for cond, why in [(plan.free_times, "free impulse times"),
+                                          (spec.joint, "joint deputies"),
+                                          (req.type == "energy_match", "requirement energy_match")] if cond]
+    if eng == "auto":
+        eng = "scp" if needs_scp and not scp_blockers else "full_nlp"
+    if eng == "scp" and scp_blockers:
+        c.add(f"{P}.engine", f"the scp engine takes fixed impulse times and one deputy at a time: not {', '.join(scp_blockers)}")
+    if eng == "full_nlp":
+        full_only = [w for w in needs_scp if not w.startswith("a horizon") and not w.startswith("a periodic")]
+        if full_only:
+            c.add(f"{P}.engine", f"{', '.join(full_only)} need the scp engine (engine: scp or auto)")
+        if spec.horizon_orbits > MAX_HORIZON_ORBITS:
+            c.add(f"{P}.horizon_orbits", f"{spec.horizon_orbits:.6g} orbits: the full NLP takes at most {MAX_HORIZON_ORBITS:g} "
+                                         f"(MAX_HORIZON_ORBITS; engine scp takes longer horizons)")
+        if spec.horizon_orbits * spec.nlp_steps_per_orbit > MAX_NLP_STEPS:
+            c.add(f"{P}.horizon_orbits", f"horizon_orbits x steps_per_orbit = {spec.horizon_orbits * spec.nlp_steps_per_orbit:.6g} "
+                                         f"steps: the full NLP takes at most {MAX_NLP_STEPS} (MAX_NLP_STEPS; engine scp takes more)")
+        if plan.count > MAX_IMPULSES:
+            c.add(f"{P}.impulses", f"{plan.count} impulses: the full NLP takes at most {MAX_IMPULSES} (MAX_IMPULSES; engine scp "
+                                   f"takes more)")
+    spec.engine = eng
 
 
 def solve(problem: Problem, spec, progress, options):
+    if spec.engine == "scp":
+        return solve_scp(problem, spec, progress, options)
     return impulsive.solve(problem, spec, progress, options, sys.modules[__name__])
 
 
@@ -57,7 +121,7 @@ def parse_requirement(c, raw: dict, spec, ctx) -> None:
         c.add(f"{P}.requirement", f"expected a mapping, got {type(req).__name__}")
         return
     Q = f"{P}.requirement"
-    c.unknown(req, {"type", "tolerance_km", "samples_per_orbit", "from_orbits", "drift_orbits"}, Q)
+    c.unknown(req, {"type", "tolerance_km", "samples_per_orbit", "from_orbits", "drift_orbits", "reference", "size_fraction"}, Q)
     rt = req.get("type")
     if not isinstance(rt, str) or rt not in REQUIREMENTS:
         c.add(f"{Q}.type", "missing" if rt is None else f"expected one of {', '.join(REQUIREMENTS)}, got {short(rt)}")
@@ -66,14 +130,32 @@ def parse_requirement(c, raw: dict, spec, ctx) -> None:
     if rt == "energy_match" and not ctx.keplerian:
         c.add(f"{Q}.type", f"energy_match needs a Keplerian model ({_keplerian_models()}, or truth with a J2 = 0 "
                            f"body), got model {spec.model}")
+    if rt != "box":
+        for k in ("tolerance_km", "reference", "size_fraction", "samples_per_orbit", "from_orbits"):
+            if k in req:
+                c.add(f"{Q}.{k}", f"only used by type box, not {rt}")
     if rt == "box":
-        if "tolerance_km" not in req:
-            c.add(f"{Q}.tolerance_km", "missing (box half-size, km)")
-        r.tolerance_km = c.number(req, "tolerance_km", Q, lo=0.0, lo_open=True, default=1.0)
+        _parse_tolerance(c, req, Q, r)
         r.samples_per_orbit = c.integer(req, "samples_per_orbit", Q, lo=1, default=20, hi=MAX_STEPS_PER_ORBIT)
         r.from_orbits = c.number(req, "from_orbits", Q, lo=0.0, hi=H)
+        r.reference = c.choice(req, "reference", Q, REFERENCES, None)
+        if r.reference == "target" and not isinstance(raw.get("target", raw.get("targets")), dict):
+            c.add(f"{Q}.reference", "target needs design.target (or design.targets per deputy)")
         plan = spec.impulses
-        if plan is not None and plan.free_times:
+        per_axis = r.size_fraction is not None or np.ndim(r.tolerance_km) == 1
+        if plan is not None and plan.every_orbits is not None:
+            if per_axis and abs(plan.every_orbits - round(plan.every_orbits)) < 1e-9:
+                c.add(f"{Q}.tolerance_km", f"a per-axis box cannot be kept with impulses at a single orbital phase "
+                                           f"(every_orbits = {plan.every_orbits:g}): an impulse does not change the radial "
+                                           f"and cross-track position at its own phase one orbit later, and J2 moves the "
+                                           f"radial position about a metre per orbit in LEO; use two phases per orbit "
+                                           f"(every_orbits: 0.5) or a scalar tolerance_km (3-D distance)")
+            if r.from_orbits is None:
+                r.from_orbits = plan.offset_orbits
+            elif r.from_orbits < plan.offset_orbits:
+                c.add(f"{Q}.from_orbits", f"expected >= the first impulse time offset_orbits = {plan.offset_orbits:g}, "
+                                         f"got {r.from_orbits:g}")
+        elif plan is not None and plan.free_times:
             if r.from_orbits is None:
                 c.add(f"{Q}.from_orbits", "missing: box with free impulse times needs the time from which the box holds")
             elif r.from_orbits < plan.window_orbits[1]:
@@ -87,6 +169,33 @@ def parse_requirement(c, raw: dict, spec, ctx) -> None:
     if rt == "no_drift":
         r.drift_orbits = c.integer(req, "drift_orbits", Q, lo=2, default=2, hi=int(MAX_HORIZON_ORBITS))
     spec.requirement = r
+
+
+def _parse_tolerance(c, req: dict, Q: str, r: Requirement) -> None:
+    """``tolerance_km``: a number (the 3-D distance |r - r_ref|) or {radial, along_track,
+    cross_track} (per axis, km); or ``size_fraction`` (per axis, that fraction of each deputy's
+    size: the largest |r_ref| over the reference's first orbit)."""
+    if "size_fraction" in req:
+        if "tolerance_km" in req:
+            c.add(f"{Q}.size_fraction", "give tolerance_km or size_fraction, not both")
+        r.size_fraction = c.number(req, "size_fraction", Q, lo=0.0, lo_open=True, hi=1.0)
+        r.tolerance_km = (0.0, 0.0, 0.0)  # per deputy, set at solve time
+        return
+    if "tolerance_km" not in req:
+        c.add(f"{Q}.tolerance_km", "missing (box half-size, km: a number or {radial, along_track, cross_track})")
+        r.tolerance_km = 1.0
+        return
+    tol = req["tolerance_km"]
+    if isinstance(tol, dict):
+        c.unknown(tol, set(AXES), f"{Q}.tolerance_km")
+        vals = []
+        for a in AXES:
+            if a not in tol:
+                c.add(f"{Q}.tolerance_km.{a}", "missing (km)")
+            vals.append(c.number(tol, a, f"{Q}.tolerance_km", lo=0.0, lo_open=True, default=1.0))
+        r.tolerance_km = tuple(float(v) for v in vals)
+    else:
+        r.tolerance_km = c.number(req, "tolerance_km", Q, lo=0.0, lo_open=True, default=1.0)
 
 
 def check_targets(c, spec, ctx) -> None:
@@ -158,11 +267,18 @@ def check_flight(ctx, res: dict) -> bool:
     if req.type == "box":
         T = ctx.problem.chief.period
         t_keep = (req.from_orbits if req.from_orbits is not None else ctx.t_last / T) * T
-        fr = ctx.fly_coast(ctx.reference)
         fl = ctx.flight
+        ref = ctx.reference_positions(fl.t)
         sel = fl.t >= t_keep - 1e-6
-        err = np.linalg.norm(fl.lvlh[sel, :3] - fr.lvlh[sel, :3], axis=1)
+        dev = fl.lvlh[sel, :3] - ref[sel]
+        err = np.linalg.norm(dev, axis=1)
+        axis_max = np.max(np.abs(dev), axis=0)
         res["box_max_error_km"] = float(err.max())
+        res["max_box_error_km"] = {a: float(v) for a, v in zip(AXES, axis_max)}
+        if np.ndim(req.tolerance_km) == 1:
+            tol = np.asarray(req.tolerance_km, float)
+            res["tolerance_km"] = {a: float(v) for a, v in zip(AXES, tol)}
+            return bool(np.all(axis_max <= tol + ctx.pos_tol))
         res["tolerance_km"] = req.tolerance_km
         return float(err.max()) <= req.tolerance_km + ctx.pos_tol
     dr = ctx.drift_m_per_orbit
@@ -292,3 +408,198 @@ def th_periodic_curve(th_params, rho0: float, chief, n_anom: float, t) -> np.nda
         s = th_periodic_state(tuple(th_params), f, el.e)
         out.append(th_to_lvlh(s, f, el.e, chief.n, rho0)[:3])
     return np.array(out).reshape(-1, 3)
+
+
+# =========================================================================== the long-horizon engine
+REFERENCE_SAMPLES_PER_ORBIT = 20  # result.json reference_lvlh
+
+
+class Reference:
+    """The box reference of one deputy: ``kind`` (nominal | given | target | corrected),
+    ``state`` (a coasting LVLH state at the epoch, flown in the model / in truth) or ``curve``
+    (t_s -> positions (N, 3): the nominal), and what it is (``describe``)."""
+
+    def __init__(self, kind: str, state=None, curve=None, info: Optional[dict] = None):
+        self.kind, self.state, self.curve, self.info = kind, state, curve, dict(info or {})
+
+    def model_positions(self, scp) -> np.ndarray:
+        """At the engine's sample times: the curve, or the state coasted through its segments."""
+        if self.curve is not None:
+            return self.curve(scp.sample_times_s())
+        return scp.coast_reference(self.state)
+
+    def for_truth(self):
+        """What the truth check flies against (FlightContext.reference)."""
+        return self.curve if self.curve is not None else self.state
+
+
+def nominal_reference(problem: Problem, deputy, span_s: float, rate: Optional[float] = None) -> Reference:
+    """The deputy's geometry as the periodic curve it defines (module docstring of docs/schema.md):
+    TH-given deputies (th_geometry): the periodic Tschauner-Hempel orbit at the chief's Kepler
+    true anomaly advancing at its anomalistic mean motion in J2 truth (formopt.periods); every
+    other deputy: the periodic part of its HCW orbit (Ginn Eq. 4.15) at the chief's mean
+    argument-of-latitude rate in J2 truth (one relative orbit per draconitic period: the
+    radial / along-track and cross-track motion keep their phases, so parallel e/i vectors stay
+    parallel)."""
+    chief = problem.chief
+    if deputy.th_params is not None and deputy.rho0_km:
+        from ..periods import orbit_period
+
+        Ta = orbit_period(chief, True)
+        na = 2.0 * np.pi / Ta
+        params = tuple(deputy.th_params)
+        return Reference("nominal", curve=lambda t: th_periodic_curve(params, deputy.rho0_km, chief, na, t),
+                         info={"curve": "periodic Tschauner-Hempel orbit (Sengupta Eq. 16-22) at the chief's Kepler true "
+                                        "anomaly", "rate_rad_s": na, "rate_is": "anomalistic mean motion in J2 truth",
+                               "period_s": Ta})
+    w = chief_latitude_rate(chief, span_s) if rate is None else float(rate)
+    x0 = np.asarray(deputy.lvlh, float)
+    n = chief.n
+    return Reference("nominal", curve=lambda t: hcw_periodic_curve(x0, n, w, t),
+                     info={"curve": "periodic part of the HCW orbit through the given state (Ginn Eq. 4.15)",
+                           "rate_rad_s": w, "rate_is": "the chief's mean argument-of-latitude rate in J2 truth (draconitic)",
+                           "period_s": 2.0 * np.pi / w})
+
+
+def deputy_reference(problem: Problem, spec, deputy, analytical_design, target) -> Reference:
+    """requirement.reference: nominal | given | target; unset: the target, else the given state
+    corrected by the warm start (the full NLP's rule)."""
+    kind = spec.requirement.reference
+    if kind == "nominal":
+        return nominal_reference(problem, deputy, spec.horizon_orbits * problem.chief.period)
+    if kind == "given":
+        return Reference("given", state=np.asarray(deputy.lvlh, float), info={"curve": "the given state coasting"})
+    if kind == "target":
+        return Reference("target", state=np.asarray(target, float), info={"curve": "design.target coasting"})
+    st = np.asarray(analytical_design.reference, float)
+    return Reference("target" if target is not None else "corrected", state=st,
+                     info={"curve": analytical_design.extra.get("reference_is", "")})
+
+
+def size_of(reference_positions: np.ndarray, sample_t: np.ndarray, T: float) -> float:
+    """A deputy's relative-orbit size: the largest |r_ref| over the reference's first orbit."""
+    sel = sample_t <= sample_t[0] + T * (1 + 1e-9)
+    return float(np.max(np.linalg.norm(reference_positions[sel], axis=1)))
+
+
+def solve_scp(problem: Problem, spec, progress, options):
+    """Keeping on the long-horizon engine (formopt.nlp.keeping_scp), one deputy at a time; the
+    plan flown in truth (formopt.flight.fly) is what the truth block reports."""
+    import time
+    from dataclasses import replace
+
+    from ..nlp.keeping_scp import Box, KeepingSCP
+    from .common import check_separation, formation_length, maps_for, new_result, note_failures, say
+    from .results import DeputyResult, solver_summary
+
+    maps = maps_for(problem, spec.model)
+    chief = problem.chief
+    T = chief.period
+    L = formation_length(problem, spec)
+    res = new_result(problem, spec, L)
+    plan, req = spec.impulses, spec.requirement
+    H = spec.horizon_orbits
+    spo = spec.nlp_steps_per_orbit
+    runs = []
+    res.warm_start = spec.warm_start or "none"
+    used = set()
+    build = 0.0
+    for d in problem.deputies:
+        tgt = spec.targets.get(d.name)
+        a = analytical(problem, spec, maps, None, d.lvlh, tgt)
+        used.add(a.method)
+        ref = deputy_reference(problem, spec, d, a, tgt) if req.type == "box" else None
+        t0 = time.perf_counter()
+        box = term = None
+        if req.type == "box":
+            box = Box(req.tolerance_km, req.samples_per_orbit,
+                      req.from_orbits if req.from_orbits is not None else max(plan.times_orbits))
+        elif req.type == "no_drift":
+            last = max(plan.times_orbits)
+            term = ("no_drift", req.drift_orbits or max(2, int(np.floor(H - last + 1e-9))))
+        Ld = max(float(np.linalg.norm(d.lvlh[:3])), 1e-3 * L) if not spec.length_km else L
+        scp = KeepingSCP(maps, H, plan.times_orbits, box=box, terminal=term, steps_per_orbit=spo, length_km=Ld,
+                         min_rn_km=spec.min_rn_separation_km,
+                         max_dv_kms=(spec.max_dv_mps * 1e-3 if spec.max_dv_mps else None))
+        subsolver = scp.subsolver
+        ref_pos = ref.model_positions(scp) if ref is not None else None
+        req_d = req
+        if req.type == "box" and req.size_fraction is not None:
+            size = size_of(ref_pos, scp.sample_times_s(), T)
+            tol = (req.size_fraction * size,) * 3
+            scp.box = Box(tol, box.samples_per_orbit, box.from_orbits)
+            req_d = replace(req, tolerance_km=tol)
+        build += time.perf_counter() - t0 + scp.build_s
+        g, _ = impulsive.impulse_guess(plan, [(i.t_s, i.dv_kms) for i in a.impulses], T)
+        say(progress, f"solving {d.name} (scp engine: {plan.count} impulses over {H:.6g} orbits)")
+        out = scp.solve(d.lvlh, g, ref_positions=ref_pos, progress=progress)
+        runs.append(out)
+        imps = [(float(t), dv) for t, dv in zip(out.times_s, out.dv_kms)]
+        spec_d = replace(spec, requirement=req_d)
+        say(progress, f"verifying {d.name} in truth")
+        tref = ref.for_truth() if ref is not None else None
+        truth = (truth_flight(problem, spec_d, d.lvlh, imps, L, check_flight, reference=tref, target=tgt)
+                 if options.verify else unverified())
+        entry = DeputyResult(name=d.name, initial_lvlh=d.lvlh.tolist(), impulses=[Impulse(t, dv, t / T) for t, dv in imps],
+                             total_dv_mps=1e3 * out.total_dv_kms, solver=out.as_dict(), truth=truth)
+        note_failures(res, d.name, out, truth)
+        if a.impulses and options.verify:
+            a.truth = truth_flight(problem, spec_d, d.lvlh, [(p.t_s, p.dv_kms) for p in a.impulses], L, check_flight,
+                                   reference=tref, target=tgt)
+        entry.analytical = a
+        x_to = bound_target(maps, d.lvlh, imps, tgt)
+        entry.lower_bound = impulsive.lower_bound(problem, spec, sys.modules[__name__], d.lvlh, x_to, out.total_dv_kms)
+        entry.keeping = keeping_block(problem, spec, out, ref, req_d, H, T)
+        res.deputies.append(entry)
+    res.warm_start_used = sorted(used)
+    res.build_s = build
+    res.formulation = formulation_text(spec)
+    check_separation(res, spec, False)
+    res.solver = solver_summary(f"scp ({subsolver} subproblems)", runs)
+    return res
+
+
+def formulation_text(spec) -> str:
+    req, plan = spec.requirement, spec.impulses
+    if req.type == "box":
+        tol = req.tolerance_km
+        t = (f"{req.size_fraction:g} of the deputy's size per axis" if req.size_fraction is not None else
+             ("per axis (" + ", ".join(f"{v:g}" for v in tol) + ") km" if np.ndim(tol) == 1 else f"{tol:g} km (3-D)"))
+        what = f"box {t} about the {req.reference or 'default'} reference at {req.samples_per_orbit} samples/orbit"
+    else:
+        what = "zero along-track drift after the last impulse"
+    sched = (f"every {plan.every_orbits:g} orbits from {plan.offset_orbits:g}" if plan.every_orbits is not None else
+             f"at {plan.count} fixed times")
+    safe = (f"; radial/cross-track distance >= {spec.min_rn_separation_km:g} km at the samples"
+            if spec.min_rn_separation_km else "")
+    return (f"minimum total dv, {plan.count} impulses {sched}, {what}{safe}: sequential linearization of the RK4 "
+            f"flow (formopt.nlp.keeping_scp), SOCP subproblems")
+
+
+def keeping_block(problem: Problem, spec, out, ref, req, H: float, T: float) -> dict:
+    """The long-keeping fields of a deputy in result.json: dv_per_year_mps, the reference curve
+    (reference_lvlh, REFERENCE_SAMPLES_PER_ORBIT samples per orbit over the whole horizon), the
+    engine's convergence, the model's minimum radial / cross-track distance."""
+    from .truth import FlightContext
+
+    years = H * T / (365.25 * 86400.0)
+    blk = {"dv_per_year_mps": 1e3 * out.total_dv_kms / years, "engine": "scp",
+           "scp": {"iterations": out.iterations, "max_defect_km": out.max_defect_km, "success": out.success,
+                   "min_rn_separation_model_km": out.min_rn_model_km}}
+    if ref is not None:
+        n = int(np.ceil(REFERENCE_SAMPLES_PER_ORBIT * H)) + 1
+        t = np.linspace(0.0, H * T, n)
+        if ref.curve is not None:
+            r = ref.curve(t)
+        else:
+            ctx = FlightContext(problem=problem, spec=spec, flight=None, impulses=[(float(x), None) for x in out.times_s],
+                                t_last=0.0, drift_m_per_orbit=0.0, drift_tol=0.0, pos_tol=0.0, reference=ref.state,
+                                target=None)
+            fr = ctx.fly_coast(ref.state, samples_per_orbit=REFERENCE_SAMPLES_PER_ORBIT)
+            t = fr.t
+            r = fr.lvlh[:, :3]
+        blk["reference_lvlh"] = {"t_s": [float(x) for x in t], "r_km": np.asarray(r, float).tolist(), "kind": ref.kind,
+                                 **{k: v for k, v in ref.info.items()}}
+        tol = req.tolerance_km
+        blk["tolerance_km"] = ({a: float(v) for a, v in zip(AXES, tol)} if np.ndim(tol) == 1 else float(tol))
+    return blk

@@ -18,7 +18,8 @@ from typing import Any, Optional
 
 import numpy as np
 
-from ..constants import MAX_HORIZON_ORBITS, MAX_NLP_STEPS, MAX_STEPS_PER_ORBIT, ConfigError
+from ..constants import (MAX_HORIZON_ORBITS, MAX_NLP_STEPS, MAX_SCP_HORIZON_ORBITS, MAX_SCP_STEPS, MAX_STEPS_PER_ORBIT,
+                         ConfigError)
 from ..io import load_yaml, short
 from ..models import DEFAULT_WARM_START, MODEL_NAMES, get_model
 from ..nlp.ipopt import DEFAULT_SOLVER, check_ipopt_options, inline_solver_name, load_solver_config
@@ -38,8 +39,8 @@ def _warm_start_methods() -> tuple:
 
 
 WARM_START_METHODS = _warm_start_methods()  # formopt.corrections.METHODS: the analytical corrections
-COMMON_KEYS = {"type", "model", "warm_start", "horizon_orbits", "solver", "transcription", "steps_per_orbit", "joint",
-               "min_separation_km", "separation_samples_per_orbit", "length_km", "truth_check", "description"}
+COMMON_KEYS = {"type", "model", "warm_start", "horizon_orbits", "horizon_days", "solver", "transcription", "steps_per_orbit",
+               "joint", "min_separation_km", "separation_samples_per_orbit", "length_km", "truth_check", "description"}
 
 
 def design_keys() -> set:
@@ -87,6 +88,10 @@ class DesignSpec:
     truth_check: TruthCheck = field(default_factory=TruthCheck)
     compare_warm_start: bool = True
     epigraph: str = "sqrt"
+    horizon_days: Optional[float] = None    # given instead of horizon_orbits (keeping)
+    engine: str = "full_nlp"                # keeping: full_nlp (formopt.nlp.keeping) | scp (formopt.nlp.keeping_scp)
+    engine_given: str = "auto"
+    min_rn_separation_km: Optional[float] = None  # keeping: design.safety.min_rn_separation_km
 
     @property
     def nlp_steps_per_orbit(self) -> int:
@@ -213,15 +218,33 @@ def parse_design(raw: Any, problem: Optional[Problem] = None) -> DesignSpec:
         c.unknown(tc, {"drift_m_per_orbit", "position_km"}, f"{P}.truth_check")
         spec.truth_check = TruthCheck(c.number(tc, "drift_m_per_orbit", f"{P}.truth_check", lo=0.0, lo_open=True),
                                       c.number(tc, "position_km", f"{P}.truth_check", lo=0.0, lo_open=True))
-    # horizon
+    # horizon (keeping may be long: the long-horizon engine's limits, checked again per engine by the type)
     default_h = kind.default_horizon(keplerian)
-    if "horizon_orbits" not in raw and default_h is None:
+    long_ok = typ == "keeping"
+    h_max = MAX_SCP_HORIZON_ORBITS if long_ok else MAX_HORIZON_ORBITS
+    if "horizon_days" in raw:
+        if not long_ok:
+            c.add(f"{P}.horizon_days", f"only used by type keeping, not {typ} (give horizon_orbits)")
+        elif "horizon_orbits" in raw:
+            c.add(f"{P}.horizon_days", "give horizon_orbits or horizon_days, not both")
+        else:
+            spec.horizon_days = c.number(raw, "horizon_days", P, lo=0.0, lo_open=True)
+            if spec.horizon_days is not None and problem is not None and problem.chief is not None:
+                h = spec.horizon_days * 86400.0 / problem.chief.period
+                if h > h_max:
+                    c.add(f"{P}.horizon_days", f"{spec.horizon_days:g} days = {h:.6g} chief orbits: at most {h_max:g} "
+                                               f"(MAX_SCP_HORIZON_ORBITS)")
+                else:
+                    spec.horizon_orbits = h
+    elif "horizon_orbits" not in raw and default_h is None:
         c.add(f"{P}.horizon_orbits", "missing (chief periods of the keeping / reconfiguration window)")
-    spec.horizon_orbits = c.number(raw, "horizon_orbits", P, lo=0.0, lo_open=True, hi=MAX_HORIZON_ORBITS, default=default_h or 1.0)
+    if "horizon_days" not in raw or not long_ok:
+        spec.horizon_orbits = c.number(raw, "horizon_orbits", P, lo=0.0, lo_open=True, hi=h_max, default=default_h or 1.0)
     spo_nlp = spec.nlp_steps_per_orbit
-    if spec.horizon_orbits * spo_nlp > MAX_NLP_STEPS:
+    steps_max = MAX_SCP_STEPS if long_ok else MAX_NLP_STEPS
+    if spec.horizon_orbits * spo_nlp > steps_max:
         c.add(f"{P}.horizon_orbits", f"horizon_orbits x steps_per_orbit = {spec.horizon_orbits * spo_nlp:.6g} steps: at most "
-                                     f"{MAX_NLP_STEPS} (MAX_NLP_STEPS)")
+                                     f"{steps_max} ({'MAX_SCP_STEPS' if long_ok else 'MAX_NLP_STEPS'})")
     names = [d.name for d in problem.deputies] if problem is not None else []
     kind.parse(c, raw, spec, ParseContext(problem=problem, keplerian=keplerian, names=names))
     if spec.joint and problem is not None and len(problem.deputies) < 2:

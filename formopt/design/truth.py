@@ -100,13 +100,28 @@ def _flight_run(problem: Problem, spec, xg, impulses, L: float, check_flight, re
     ctx = FlightContext(problem=problem, spec=spec, flight=fl, impulses=impulses, t_last=t_last, drift_m_per_orbit=dr,
                         drift_tol=drift_tol, pos_tol=pos_tol, reference=reference, target=target)
     ok = check_flight(ctx, res)
+    flown = flown_separations(fl.lvlh[:, :3])
+    if "max_box_error_km" in res:
+        flown["max_box_error_km"] = dict(res["max_box_error_km"])
+    d_rn = getattr(spec, "min_rn_separation_km", None)
+    if d_rn:
+        res["min_rn_separation_km"] = flown["min_rn_separation_km"]
+        ok = bool(ok) and flown["min_rn_separation_km"] >= d_rn - pos_tol
     # the flight names its propagator and error estimate (formopt.flight: the fast truth propagator with
     # its estimate; cvodes arc by arc: none)
     return TruthResult(kind="flight", passed=bool(ok), along_track_drift_m_per_orbit=dr, drift_window_orbits=tail,
                        requirement_residual=res, propagation_method=getattr(fl, "propagation_method", "cvodes"),
                        integration_error_km=getattr(fl, "integration_error_km", None),
                        tolerances={"drift_m_per_orbit": drift_tol, "position_km": pos_tol},
-                       final_lvlh=fl.lvlh[-1].tolist(), positions=(fl.t, fl.lvlh[:, :3]))
+                       final_lvlh=fl.lvlh[-1].tolist(), positions=(fl.t, fl.lvlh[:, :3]), flown=flown)
+
+
+def flown_separations(r: np.ndarray) -> dict:
+    """Smallest distances from the chief over flown LVLH positions r (N, 3): in the radial /
+    cross-track plane, hypot(x, z) (passive safety: the e/i-vector separation), and in 3-D."""
+    r = np.asarray(r, float)
+    return {"min_rn_separation_km": float(np.min(np.hypot(r[:, 0], r[:, 2]))),
+            "min_separation_km": float(np.min(np.linalg.norm(r, axis=1)))}
 
 
 class FlightContext:
@@ -119,11 +134,21 @@ class FlightContext:
         self.t_last, self.drift_m_per_orbit, self.drift_tol, self.pos_tol = t_last, drift_m_per_orbit, drift_tol, pos_tol
         self.reference, self.target = reference, target
 
-    def fly_coast(self, x0):
+    def fly_coast(self, x0, samples_per_orbit: int = 100):
         chief = self.problem.chief
         zero = [(t, np.zeros(3)) for t, _ in self.impulses]
         return fly("truth", chief, x0, zero, self.spec.horizon_orbits * chief.period, tail_orbits=2,
-                   rate=self.problem.frame_rate)
+                   samples_per_orbit=samples_per_orbit, rate=self.problem.frame_rate)
+
+    def reference_positions(self, t):
+        """The box reference at the flight's times t: a curve (callable t -> (N, 3)) evaluated, or
+        a coasting LVLH state flown in truth with the same impulse schedule (zero impulses)."""
+        if callable(self.reference):
+            return np.asarray(self.reference(np.asarray(t, float)), float)
+        fr = self.fly_coast(self.reference)
+        if len(fr.t) == len(t) and np.max(np.abs(fr.t - t)) < 1e-6:
+            return fr.lvlh[:, :3]
+        return np.column_stack([np.interp(t, fr.t, fr.lvlh[:, k]) for k in range(3)])
 
 
-__all__ = ["unverified", "failed_truth", "guarded", "truth_shooting", "truth_flight", "FlightContext"]
+__all__ = ["unverified", "failed_truth", "guarded", "truth_shooting", "truth_flight", "FlightContext", "flown_separations"]

@@ -85,6 +85,7 @@ class Requirement:
     type: str                      # energy_match | no_drift | box | reconfiguration
     tolerance_km: object = 0.0     # box: a number (3-D distance) or (radial, along-track, cross-track) per axis
     reference: Optional[str] = None  # box: nominal | given | target (None: target, else the corrected given state)
+    size_fraction: Optional[float] = None  # box (scp engine): per-axis tolerance = this fraction of each deputy's size
     samples_per_orbit: int = 20    # box samples
     from_orbits: Optional[float] = None  # box: keep from this time (required with free times)
     drift_orbits: Optional[int] = None   # no_drift window (default max(2, whole orbits left))
@@ -97,6 +98,8 @@ class ImpulsePlan:
     free_times: bool = False
     window_orbits: Optional[tuple] = None  # (t_min, t_max) for free times, default (0, horizon)
     min_gap_orbits: float = 0.0
+    every_orbits: Optional[float] = None   # periodic schedule (times_orbits filled in: offset, offset + every, ... < horizon)
+    offset_orbits: float = 0.0
 
 
 @dataclass

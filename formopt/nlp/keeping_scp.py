@@ -24,8 +24,11 @@ enter an NLP symbolically:
    a scalar box (sphere, the old meaning): |p_j - ref_j|^2 <= tol^2 (convex quadratic);
    terminal requirement (no_drift slope, energy_match) linearized the same way;
    passive safety (``min_rn_km``): the radial / cross-track distance |(x_j, z_j)| >= d is
-   replaced by its supporting half-plane at the current iterate, n_j . (x_j, z_j) >= d with
-   n_j = (x_j, z_j) / |(x_j, z_j)| (conservative: the half-plane lies inside the allowed set);
+   replaced by the half-plane n_j . (x_j, z_j) >= d, n_j the unit (x, z) direction of the box
+   reference at sample j (of the current iterate without a box): conservative for any unit n_j
+   (n . p >= d implies |p| >= d); a fixed reference direction keeps the first iterations
+   feasible when the uncontrolled first iterate has drifted far (measured: the 90-day helix's
+   first subproblem was infeasible with the iterate's directions);
    objective sum_k ||dv_k|| with the smooth epigraph of :mod:`formopt.nlp.keeping`
    (sigma_k >= sqrt(dv_k^2 + eps^2) - eps), solved by Ipopt (convex: one KKT point).
 4. Re-linearize about the new nodes and impulses until the node defects |E_k - x_k+1| are
@@ -425,7 +428,10 @@ class KeepingSCP:
                 tol = float(self.box.tol_km)
                 quad = [(ent, (a0 - rf) / tol) for (ent, a0), rf in zip(S_aff, ref) if any(ent)]
         if self.min_rn:
-            for (ent, a0), P in zip(S_aff, self._sample_positions(ev, nodes)):
+            # the half-plane's normal: from the box reference when there is one (fixed over the
+            # iterations; the iterate stays within the box of it), else from the current iterate
+            normals = ref if ref is not None else self._sample_positions(ev, nodes)
+            for (ent, a0), P in zip(S_aff, normals):
                 if not any(ent):
                     continue
                 nrm = np.array([P[0], P[2]])
