@@ -38,13 +38,15 @@ PUBLIC_MODULES = (
     "formopt.models",         # relative-dynamics models (CasADi), get_model
     "formopt.corrections",    # analytical initial-condition corrections, apply
     "formopt.design",         # design problems: parse, solve_problem, results
-    "formopt.propagate",      # propagation of any model, Trajectory
+    "formopt.propagate",      # propagation of any model
+    "formopt.trajectory",     # Trajectory, what every propagator returns
     "formopt.fastprop",       # compiled truth propagator, propagate_truth / propagate_batch
     "formopt.flight",         # a deputy flown with impulses
     "formopt.truth_check",    # metrics and re-propagation in truth
     "formopt.metrics",        # drift, drift index, errors
     "formopt.periods",        # the orbit unit (anomalistic / osculating period)
     "formopt.lowerbound",     # closed-form dv lower bounds
+    "formopt.keeping_bound",  # dv per unit time to hold a box against J2's nodal drift
     "formopt.tasks",          # propagate / correct / solve / compare as library calls
     "formopt.sweep",          # sweeps: load_sweep, run_sweep
     "formopt.io",             # bounded YAML reader, atomic output, JSON

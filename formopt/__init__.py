@@ -6,6 +6,13 @@ constants/elements/frames -> models (CasADi) -> corrections (analytic ICs)
 
 Units everywhere inside the package: km, s, rad. LVLH (Hill) frame of the chief:
 x radial, y along-track, z orbit normal. ECI: inertial, Earth-centred.
+
+Start with :mod:`formopt.api` (``Chief``, ``Deputy``, ``Shooting``, ``Keeping``,
+``Reconfiguration``, ``Problem``; ``propagate``, ``correct``, ``solve``, ``compare``, ``sweep``)
+and docs/tutorial.md. ``formopt.Chief`` ... ``formopt.InputError``, ``formopt.correct``,
+``formopt.solve`` and ``formopt.compare`` are formopt.api's; ``formopt.verify`` is
+:func:`formopt.refly.verify_result` (with ``VerifyResult`` and ``ResultFileError``); each is
+imported on first use.
 """
 __version__ = "0.1.0"
 
