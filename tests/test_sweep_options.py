@@ -57,3 +57,50 @@ def test_large_sweeps_mark_their_payloads():
     cases = spec.cases()[:3]
     assert all(u["many_solves"] for u in submission_units(spec, cases, None, many_solves=True))
     assert not any(u["many_solves"] for u in submission_units(spec, cases, None))
+
+
+def test_neighbour_option_checked_and_kept_from_the_task():
+    _check_options("solve", {"warm_start_from_neighbours": False})
+    with pytest.raises(SweepError, match="options.warm_start_from_neighbours: expected true or false"):
+        _check_options("solve", {"warm_start_from_neighbours": 1})
+    assert case_options("solve", {"warm_start_from_neighbours": True}) == {"compare_warm_start": False}
+
+
+def test_neighbour_warm_start_same_optimum_fewer_iterations():
+    """Two neighbouring grid cases (formation size 1.0 -> 1.1 km, SSO truth shooting): started
+    from the first case's optimum (its residual over the ss state, scaled by the size ratio) the
+    second converges in fewer Ipopt iterations to the same optimum (solver tolerance)."""
+    from formopt.design import shooting as design_shooting
+    from formopt.problem import problem_from_mapping
+    from formopt.sweep.runner import neighbour_warm_start
+    from formopt.sweep.spec import sweep_from_mapping
+
+    import yaml
+
+    base = yaml.safe_load((ROOT / "problems/sso_leo_shooting.yaml").read_text())
+
+    def case(rho):
+        raw = dict(base)
+        raw["deputies"] = [{"name": "pco", "projected_circular": {"rho_km": rho, "alpha_deg": 0.0}}]
+        raw["design"] = dict(raw["design"], warm_start="ss", verify_orbits=2)
+        return problem_from_mapping(raw)
+
+    opts = case_options("solve", {})
+    try:
+        design_shooting.warm_from_neighbours(True)
+        run_task(case(1.0), "solve", opts)
+        near = run_task(case(1.1), "solve", opts)
+    finally:
+        design_shooting.warm_from_neighbours(False)
+    cold = run_task(case(1.1), "solve", opts)
+    assert near["warm_start_used"] == ["ss+neighbour"] and cold["warm_start_used"] == ["ss"]
+    assert near["solver"]["iterations"] < cold["solver"]["iterations"]
+    assert near["total_dv_mps"] == pytest.approx(cold["total_dv_mps"], rel=1e-6)
+    drift = [d["truth"]["along_track_drift_m_per_orbit"] for d in (near["deputies"][0], cold["deputies"][0])]
+    assert abs(drift[0] - drift[1]) < 1e-4
+    grid = sweep_from_mapping({"name": "nb", "base": str(ROOT / "problems/sso_leo_shooting.yaml"), "task": "solve",
+                               "grid": {"deputies[0].lvlh.r_km[0]": [0.5, 0.6]}})
+    assert neighbour_warm_start(grid)
+    assert not neighbour_warm_start(sweep_from_mapping({"name": "nb", "base": str(ROOT / "problems/sso_leo_shooting.yaml"),
+                                                         "task": "solve", "options": {"warm_start_from_neighbours": False},
+                                                         "grid": {"deputies[0].lvlh.r_km[0]": [0.5, 0.6]}}))

@@ -19,6 +19,41 @@ from .common import (built, check_separation, formation_length, maps_for, new_re
 from .results import AlternativeDesign, DeputyResult, DesignResult, Impulse, solver_summary
 from .truth import truth_shooting, unverified
 
+# Sweep workers on a grid start each case from the previous case's optimum (issue 11 item 3):
+# the Ipopt guess is this case's analytical state plus the neighbour's residual correction
+# (its optimum minus its analytical state), scaled by the ratio of the formation lengths.
+# Measured on the 25 x 40 leo_shooting_trade grid (290 cases in one worker): Ipopt iterations
+# 2.20 -> 1.23 per case, solve 57.5 -> 46.8 ms. The optimum is the same to the solver's
+# tolerance (not bit for bit: a case's numbers then depend on the case before it).
+_NEIGHBOUR = {"on": False, "last": {}}
+
+
+def warm_from_neighbours(on: bool) -> None:
+    """Switch the neighbour warm start of this process on or off (the sweep worker of a grid
+    sweep switches it on; off forgets the stored optima)."""
+    _NEIGHBOUR["on"] = bool(on)
+    if not on:
+        _NEIGHBOUR["last"].clear()
+
+
+def _guess(nlp, k: int, analytical: np.ndarray, L: float) -> tuple[np.ndarray, bool]:
+    """The Ipopt guess for deputy k: the analytical state, plus the residual of the previous
+    solve of the same NLP (same structure, same deputy slot) scaled to this formation length."""
+    prev = _NEIGHBOUR["last"].get((id(nlp), k)) if _NEIGHBOUR["on"] else None
+    if prev is None:
+        return analytical, False
+    p_analytical, p_optimum, p_L = prev
+    return analytical + (p_optimum - p_analytical) * (L / p_L), True
+
+
+def _remember(nlp, k: int, analytical: np.ndarray, optimum: np.ndarray, L: float, ok: bool) -> None:
+    if _NEIGHBOUR["on"]:
+        if ok and np.all(np.isfinite(optimum)):
+            _NEIGHBOUR["last"][(id(nlp), k)] = (analytical.copy(), optimum.copy(), L)
+        else:   # a failed case is no neighbour to start from
+            _NEIGHBOUR["last"].pop((id(nlp), k), None)
+
+
 KEYS = {"free", "objective", "weights", "secular", "closure", "integrator", "nodes_per_orbit", "verify_orbits",
         "compare_warm_start"}
 analytical_methods_apply = True
@@ -106,12 +141,17 @@ def solve(problem: Problem, spec, progress, options) -> DesignResult:
     warms = [warm_state(spec.warm_start, chief, d.lvlh) for d in problem.deputies]
     res.warm_start = spec.warm_start or "none"
     res.warm_start_used = sorted({w[2] for w in warms})
-    runs, results = [], []
-    for d, w in zip(problem.deputies, warms):
+    runs, results, from_neighbour = [], [], False
+    for k, (d, w) in enumerate(zip(problem.deputies, warms)):
         say(progress, f"solving {d.name}" + (" (independently, to warm-start the joint solve)" if joint else ""))
-        out = nlp.solve(d.lvlh, w[0])
+        guess, used_neighbour = _guess(nlp, k, w[0], L)
+        out = nlp.solve(d.lvlh, guess)
+        _remember(nlp, k, w[0], out.x0_lvlh, L, out.solve.success)
+        from_neighbour |= used_neighbour
         runs.append(out.solve)
         results.append((d, out, out.solve))
+    if from_neighbour:
+        res.warm_start_used = [f"{u}+neighbour" for u in res.warm_start_used]
     if joint:
         res.independent = {"total_dv_mps": [1e3 * float(np.linalg.norm(o.x0_lvlh[3:] - d.lvlh[3:])) for d, o, _ in results],
                            "status": [o.solve.status for _, o, _ in results]}
@@ -160,4 +200,4 @@ def solve(problem: Problem, spec, progress, options) -> DesignResult:
     return res
 
 
-__all__ = ["KEYS", "default_horizon", "parse", "solve", "solver_options"]
+__all__ = ["KEYS", "default_horizon", "parse", "solve", "solver_options", "warm_from_neighbours"]

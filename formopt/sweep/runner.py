@@ -182,7 +182,7 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, workers: Optional[int] = Non
     try:
         base_source = str(spec.base_source) if spec.base_source else None
         many = len(todo) >= MANY_SOLVES_CASES * max(1, workers or os.cpu_count() or 1)
-        for unit in submission_units(spec, todo, base_source, many_solves=many):
+        for unit in submission_units(spec, todo, base_source, many_solves=many, neighbours=neighbour_warm_start(spec)):
             ex.submit(unit)
         while ex is not None and ex.running:
             got = ex.next_result(0.5)
@@ -259,15 +259,24 @@ def _batchable(spec: SweepSpec) -> bool:
     return model in MODEL_NAMES and get_model(model).fast_propagation
 
 
-def submission_units(spec: SweepSpec, cases: list, base_source, many_solves: bool = False) -> list[dict]:
+def neighbour_warm_start(spec: SweepSpec) -> bool:
+    """Grid sweeps of the solve task start each case's NLP from the previous case's optimum
+    (formopt.design.shooting.warm_from_neighbours; ``options.warm_start_from_neighbours: false``
+    turns it off, e.g. to make every case's digits independent of the case before it)."""
+    return spec.task == "solve" and bool(spec.grid) and spec.options.get("warm_start_from_neighbours", True)
+
+
+def submission_units(spec: SweepSpec, cases: list, base_source, many_solves: bool = False,
+                     neighbours: bool = False) -> list[dict]:
     """What is sent to the executor: one payload per case, except for Monte Carlo propagate
     sweeps with ``method: fast``, where cases that differ only in their deputies (same chief,
     body, options) go in batches of up to BATCH_SIZE, propagated in one vectorized call.
     ``many_solves``: each worker will solve many cases (at least MANY_SOLVES_CASES), so NLPs
     whose solver config says ``expand: auto`` are expanded there (formopt.nlp.ipopt: a slower
-    build paid once per worker, 3-7x faster Ipopt iterations)."""
+    build paid once per worker, 3-7x faster Ipopt iterations). ``neighbours``: the worker
+    warm-starts each case from the previous one (:func:`neighbour_warm_start`)."""
     if not _batchable(spec) or BATCH_SIZE <= 1:
-        return [dict(_payload(spec, c, base_source, 1), many_solves=many_solves) for c in cases]
+        return [dict(_payload(spec, c, base_source, 1), many_solves=many_solves, neighbours=neighbours) for c in cases]
     groups: dict = {}
     for c in cases:
         rest = {k: v for k, v in c.problem.items() if k != "deputies"}

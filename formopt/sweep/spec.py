@@ -602,13 +602,14 @@ def _check_options(task: str, options: dict) -> None:
 
     allowed = {"propagate": {"model", "orbits", "samples", "method", "reference"},
                "correct": {"method", "verify_orbits", "solve_for", "at_orbits", "mean_orbit_term", "verify_models"},
-               "solve": {"compare_warm_start"}, "compare": set()}[task]
+               "solve": {"compare_warm_start", "warm_start_from_neighbours"}, "compare": set()}[task]
     for k in options:
         if k not in allowed:
             raise SweepError(f"options.{str(k)[:40]}: unknown for task {task} (allowed: {', '.join(sorted(allowed)) or 'none'})")
     _finite_values(options, "options")
-    if "compare_warm_start" in options and not isinstance(options["compare_warm_start"], bool):
-        raise SweepError(f"options.compare_warm_start: expected true or false, got {short(options['compare_warm_start'])}")
+    for flag in ("compare_warm_start", "warm_start_from_neighbours"):
+        if flag in options and not isinstance(options[flag], bool):
+            raise SweepError(f"options.{flag}: expected true or false, got {short(options[flag])}")
 
     def enum(key, names, required=False):
         if key not in options:

@@ -74,6 +74,7 @@ def case_options(task: str, options: dict) -> dict:
     """A sweep case's task options: a solve case solves once (no second solve from the given
     state to compare warm and cold starts) unless the sweep's options ask for it with
     ``compare_warm_start: true``."""
+    options = {k: v for k, v in options.items() if k != "warm_start_from_neighbours"}  # the worker's, not the task's
     if task == "solve" and "compare_warm_start" not in options:
         return {**options, "compare_warm_start": False}
     return options
@@ -95,6 +96,10 @@ def run_case(payload: dict) -> dict:
         from ..nlp.ipopt import expect_many_solves
 
         expect_many_solves(True)  # this worker solves many cases: expand NLPs whose config says auto
+    if payload.get("neighbours"):
+        from ..design.shooting import warm_from_neighbours
+
+        warm_from_neighbours(True)  # grid cases arrive in grid order: start from the previous optimum
     n0 = _builds()
     rec = _new_record(payload)
     try:
