@@ -526,7 +526,8 @@ def cmd_sweep(args) -> int:
         f"this run {run['cases_run']} in {run['wall_s']:.1f} s{rate}")
     for m, st in summary["metrics"].items():
         if st.get("n"):
-            out(f"  {m:<28} min {st['min']:.6g}  median {st['median']:.6g}  max {st['max']:.6g}  (n={st['n']})")
+            num = dv_text if m.endswith("dv_mps") else (lambda v: format(v, ".6g"))   # a Δv metric (m/s): mm/s below 1 m/s
+            out(f"  {m:<28} min {num(st['min'])}  median {num(st['median'])}  max {num(st['max'])}  (n={st['n']})")
     for f in summary["failures"][:5]:
         out(f"  case {f['case']}: {f['status']}: {f['error']}")
     out(f"wrote {out_dir}/: cases.csv, summary.json" + "".join(f", {n}" for n in summary["figures"]))

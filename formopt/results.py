@@ -138,7 +138,9 @@ class ResultDocument(Mapping):
         self._doc = doc
 
     def to_dict(self) -> dict:
-        return copy.deepcopy(self._doc)
+        """The result.json document: a copy, numpy arrays as lists (``formopt.io.to_json`` of it
+        is the file, NaN written as null)."""
+        return _plain(copy.deepcopy(self._doc))
 
     def table(self, name: Optional[str] = None) -> list:
         """The rows (dicts of numbers and names) of table ``name`` (default: the first of TABLES)."""

@@ -532,7 +532,8 @@ def run_task(problem: Problem, task: str, options: Optional[dict] = None) -> dic
         spec = problem.propagate
         orbits, samples = check_orbits_samples(opts.pop("orbits", spec.orbits), opts.pop("samples", spec.samples),
                                                "options.orbits", "options.samples")
-        model, method, ref = opts.pop("model", spec.model), opts.pop("method", "integrate"), opts.pop("reference", None)
+        # method None: the model's own default, as `formopt propagate` (truth: the compiled propagator with error control)
+        model, method, ref = opts.pop("model", spec.model), opts.pop("method", None), opts.pop("reference", None)
         _no_more(opts, task)
         return propagate_document(run_propagate(problem, model, orbits, samples, method, ref))
     if task == "correct":

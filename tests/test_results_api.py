@@ -157,6 +157,20 @@ def test_propagation_result_trajectory_and_table():
         res.trajectory("a", orbits=-1)
 
 
+def test_api_documents_are_the_cli_result_json(tmp_path):
+    """api.propagate / api.correct give the very document `formopt propagate | correct --out` writes."""
+    from formopt.io import to_json
+
+    path = PROBLEMS / "ginn_example1.yaml"
+    assert main(["propagate", str(path), "--orbits", "2", "--out", str(tmp_path / "p"), "--no-plots", "-q"]) == 0
+    cli = json.loads((tmp_path / "p" / "result.json").read_text())
+    assert json.loads(to_json(api.propagate(path, orbits=2).to_dict())) == cli
+    assert main(["correct", str(path), "--method", "ss2", "--verify-orbits", "2", "--out", str(tmp_path / "c"), "--no-plots",
+                 "-q"]) == 0
+    cli = json.loads((tmp_path / "c" / "result.json").read_text())
+    assert json.loads(to_json(api.correct(path, "ss2", verify_orbits=2).to_dict())) == cli
+
+
 def test_correction_trajectory_flies_the_corrected_state():
     p = problem()
     res = api.correct(p, "ss", verify_orbits=2, verify_models=["truth"])

@@ -351,7 +351,7 @@ def test_shipped_monte_carlo_sweep(tmp_path):
     assert all(abs(float(r["energy_mismatch_after"])) < 1e-12 for r in rows)
     case = spec.cases()[7]
     direct = run_correct(problem_from_mapping(case.problem), "energy", at_orbits=1.0)[0][0]
-    assert float(rows[7]["dv"]) == pytest.approx(direct["dv_norm"], rel=1e-12)
+    assert float(rows[7]["dv"]) == pytest.approx(direct["dv_norm_mps"], rel=1e-12)   # 1e-3 normalized unit per "m/s"
     for j in (0, 13):   # draw j: rng([seed, j]) in the order of the perturb entries (x, y, z)
         rng = np.random.default_rng([42, j])
         dx, dy, dz = rng.normal(0.0, 0.001), rng.normal(0.0, 0.001), rng.normal(0.0, 0.01)
