@@ -99,7 +99,6 @@ class TruthResult:
     integration_error_km: Optional[float] = None
     error: Optional[str] = None
     positions: Optional[tuple] = field(default=None, repr=False, compare=False)  # (t (N,), r (N, 3)); not in the document
-    flown: dict = field(default_factory=dict)  # flights: min_rn_separation_km, min_separation_km, [max_box_error_km per axis]
 
     @property
     def failed(self) -> bool:
@@ -121,7 +120,7 @@ class TruthResult:
         return {"along_track_drift_m_per_orbit": a, "drift_window_orbits": self.drift_window_orbits,
                 "requirement_residual": self.requirement_residual, "propagation_method": self.propagation_method,
                 "integration_error_km": self.integration_error_km, "tolerances": self.tolerances, "passed": self.passed,
-                "final_lvlh": self.final_lvlh, **self.flown}
+                "final_lvlh": self.final_lvlh}
 
 
 @dataclass(eq=False)
@@ -171,7 +170,6 @@ class DeputyResult:
     target_lvlh: Any = ABSENT       # reconfiguration
     single_impulse: Any = ABSENT    # keeping (AlternativeDesign)
     lower_bound: Any = ABSENT       # keeping / reconfiguration (dict or None)
-    keeping: Any = ABSENT           # long keeping (formopt.design.keeping): dv_per_year_mps, reference_lvlh, engine, ...
 
     def to_dict(self) -> dict:
         d: dict = {"name": self.name}
@@ -189,8 +187,6 @@ class DeputyResult:
         if self.single_impulse is not ABSENT:
             d["single_impulse"] = self.single_impulse.to_dict()
         _put(d, "lower_bound", self.lower_bound)
-        if self.keeping is not ABSENT:
-            d.update(self.keeping)
         return d
 
 
@@ -228,13 +224,13 @@ class DesignResult(Mapping):
     min_separation_truth_km: Any = ABSENT               # several deputies
     wall_s_total: Optional[float] = None
     analytical_methods: Any = ABSENT                    # compare
+    comparison: Any = ABSENT                            # compare: {"columns", "rows"} (formopt.design.format)
     header: Any = ABSENT                                # problem_header(problem, spec): what re-flies it
+    chief_obj: Any = field(default=None, repr=False)    # the problem's Chief (describe()); not in the document
 
     # ------------------------------------------------------------ derived blocks
     @property
-    comparison: Any = ABSENT                            # compare: {"columns", "rows"} (formopt.design.format)
     def status(self) -> str:
-    chief_obj: Any = field(default=None, repr=False)    # the problem's Chief (describe()); not in the document
         return "ok" if not self.failures else "failed"
 
     @property
@@ -281,11 +277,11 @@ class DesignResult(Mapping):
         d["lower_bound"] = self.lower_bound_summary()
         d["wall_s_total"] = self.wall_s_total
         _put(d, "analytical_methods", self.analytical_methods)
+        _put(d, "comparison", self.comparison)
         d["schema_version"] = SCHEMA_VERSION
         if self.header is not ABSENT:
             d["body_constants"] = dict(self.header["body_constants"])
             d["frame_rate"] = self.header["frame_rate"]
-        _put(d, "comparison", self.comparison)
             _put(d, "requirement", self.header.get("requirement", ABSENT))
         return d
 
@@ -293,12 +289,8 @@ class DesignResult(Mapping):
         """Make the document self-contained (:func:`problem_header`; ``spec`` the parsed design,
         needed for the requirement of impulsive designs); returns self."""
         self.header = problem_header(problem, spec)
-        return self
-
-    # ------------------------------------------------------------ read like the document
-    def __getitem__(self, key):
         self.chief_obj = problem.chief
-        return self.to_dict()[key]
+        return self
 
     # ------------------------------------------------------------ tables and trajectories (formopt.design.tables)
     TABLES = {"deputies": "deputies_table", "strategies": "strategies_table", "impulses": "impulses_table"}
@@ -330,7 +322,11 @@ class DesignResult(Mapping):
             row = {"deputy": d["name"], "total_dv_mps": scalar(d["total_dv_mps"]), "impulses": len(d["impulses"]),
                    "truth_drift_m_per_orbit": scalar(tr.get("along_track_drift_m_per_orbit")), "truth_passed": tr.get("passed")}
             for k, v in (tr.get("requirement_residual") or {}).items():
-                if k != "along_track_drift_m_per_orbit":
+                if k == "along_track_drift_m_per_orbit":
+                    continue
+                if isinstance(v, dict):   # per-axis figures: one column per axis ("max_box_error_km.x")
+                    row.update({f"{k}.{a}": scalar(x) for a, x in v.items() if not isinstance(x, (dict, list))})
+                elif not isinstance(v, list):
                     row[k] = scalar(v)
             row.update(ipopt_status=d["solver"].get("status"), iterations=d["solver"].get("iterations"),
                        analytical_method=a.get("method"), analytical_dv_mps=scalar(a.get("total_dv_mps")),
@@ -385,6 +381,10 @@ class DesignResult(Mapping):
             x0, imps = d["initial_lvlh"], [(i["t_s"], i["dv_mps"]) for i in d["impulses"]]
             span = orbits if orbits is not None else self.horizon_orbits
         return fly_lvlh(chief, x0, model=model, orbits=span, rate=rate, impulses_mps=imps, samples_per_orbit=samples_per_orbit)
+
+    # ------------------------------------------------------------ read like the document
+    def __getitem__(self, key):
+        return self.to_dict()[key]
 
     def __iter__(self):
         return iter(self.to_dict())
