@@ -231,3 +231,23 @@ def test_show_prints_the_fields_of_the_design_type(capsys):
     assert main(["show", str(PROBLEMS / "ginn_example1_shooting.yaml")]) == 0
     d = yaml.safe_load(capsys.readouterr().out)["design"]
     assert d["type"] == "shooting" and "free" in d and not {"impulses", "requirement", "max_dv_mps"} & set(d)
+
+
+def test_deputies_table_flattens_per_axis_residuals():
+    """Numbers only in a table: a per-axis residual (a mapping) becomes one column per axis, a
+    list (a sampled envelope) stays out."""
+    from formopt.design.results import DeputyResult, DesignResult, Impulse, TruthResult
+
+    tr = TruthResult(kind="flight", passed=True, tolerances={}, along_track_drift_m_per_orbit=0.5,
+                     requirement_residual={"along_track_drift_m_per_orbit": 0.5, "box_max_error_km": 0.02,
+                                           "max_box_error_km": {"x": 0.01, "y": 0.02, "z": 0.005}, "envelope": [1.0, 2.0]})
+    dep = DeputyResult(name="d", initial_lvlh=[0.0] * 6, impulses=[Impulse(0.0, np.array([0.0, 1e-6, 0.0]))],
+                       total_dv_mps=1e-3, solver={"status": "Solve_Succeeded", "iterations": 3}, truth=tr)
+    res = DesignResult(problem="p", type="keeping", model="hcw", horizon_orbits=2.0, verify_orbits=None, length_scale_km=1.0,
+                       body="earth", chief={}, deputies=[dep])
+    row = res.table()[0]
+    assert row["box_max_error_km"] == 0.02 and row["max_box_error_km.y"] == 0.02 and row["max_box_error_km.z"] == 0.005
+    assert "envelope" not in row and "max_box_error_km" not in row
+    assert res.table("impulses")[0]["dv_y_mps"] == pytest.approx(1e-3, rel=1e-12)
+    with pytest.raises(ValueError, match="no chief"):
+        res.trajectory()
