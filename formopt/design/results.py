@@ -99,6 +99,7 @@ class TruthResult:
     integration_error_km: Optional[float] = None
     error: Optional[str] = None
     positions: Optional[tuple] = field(default=None, repr=False, compare=False)  # (t (N,), r (N, 3)); not in the document
+    flown: dict = field(default_factory=dict)  # flights: min_rn_separation_km, min_separation_km, [max_box_error_km per axis]
 
     @property
     def failed(self) -> bool:
@@ -120,7 +121,7 @@ class TruthResult:
         return {"along_track_drift_m_per_orbit": a, "drift_window_orbits": self.drift_window_orbits,
                 "requirement_residual": self.requirement_residual, "propagation_method": self.propagation_method,
                 "integration_error_km": self.integration_error_km, "tolerances": self.tolerances, "passed": self.passed,
-                "final_lvlh": self.final_lvlh}
+                "final_lvlh": self.final_lvlh, **self.flown}
 
 
 @dataclass(eq=False)
@@ -170,6 +171,7 @@ class DeputyResult:
     target_lvlh: Any = ABSENT       # reconfiguration
     single_impulse: Any = ABSENT    # keeping (AlternativeDesign)
     lower_bound: Any = ABSENT       # keeping / reconfiguration (dict or None)
+    keeping: Any = ABSENT           # long keeping (formopt.design.keeping): dv_per_year_mps, reference_lvlh, engine, ...
 
     def to_dict(self) -> dict:
         d: dict = {"name": self.name}
@@ -187,6 +189,8 @@ class DeputyResult:
         if self.single_impulse is not ABSENT:
             d["single_impulse"] = self.single_impulse.to_dict()
         _put(d, "lower_bound", self.lower_bound)
+        if self.keeping is not ABSENT:
+            d.update(self.keeping)
         return d
 
 
