@@ -93,6 +93,12 @@ def test_every_method_on_the_thesis_deputies(method):
             # Ginn's mean-orbit states: the J2 term (alpha_2, beta_2 motion of the mean frame)
             # is ~1.2 m/s for this chief; they are not corrections of a real-chief LVLH state
             assert 1e-3 < c.dv_norm_kms < 2e-3
+        elif method == "j2_invariant" and d is prob.deputies[1]:
+            # deputy 2's cross-track motion is an inclination difference at the node: equal mean
+            # node rates need di ~ 0, i.e. its vz removed (notes/j2_invariant.md): 8.83 m/s
+            assert 8.8e-3 < c.dv_norm_kms < 8.9e-3
+        elif method in ("j2_invariant", "j2_drift_free"):
+            assert c.dv_norm_kms < 3e-5      # 21.0 mm/s: the mean-element drift-free condition of a 10 km state
         else:
             assert c.dv_norm_kms < 2e-5
 

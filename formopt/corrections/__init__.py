@@ -356,7 +356,25 @@ _register("sengupta", lambda ch, x, rho0=None: _sengupta(ch, x, rho0), "th2",
           ("rho0",))
 _register("energy", lambda ch, x, solve_for=None: _energy(ch, x, solve_for), "nonlinear",
           "book Eq. 4.34-4.37, 4.55-4.56", "states with a real energy-matching impulse (|r_d| < 2 a0)", ("solve_for",))
-_register("j2_invariant", lambda ch, x: __import__("formopt.corrections.j2_invariant", fromlist=["correct"]).correct(ch, x), "truth", "Schaub & Alfriend 2001 Eq. 8-12 (equal mean node rates, zero mean along-track drift), first-order Brouwer short-period J2 map (Gim & Alfriend 2003 App.)", "LVLH states 0.1-10 km about a J2 chief, 0 <= e <= 0.7, 1 <= i <= 179 deg (no critical-inclination limit: short-period terms only); near-circular chiefs: raises where cos u ~ 0 and z != 0 (node rate unreachable by velocity); O(J2^2 rho / a) drift left")
+
+
+def _j2_invariant(chief: Chief, x, conditions: str):
+    from .j2_invariant import correct  # (it imports this package's Correction types)
+
+    return correct(chief, x, conditions)
+
+
+_register("j2_invariant", lambda ch, x: _j2_invariant(ch, x, "both"), "truth",
+          "Schaub & Alfriend 2001 Eq. 8-12 (equal mean node rates, zero mean along-track drift), first-order Brouwer "
+          "short-period J2 map (Gim & Alfriend 2003 App.)",
+          "LVLH states 0.1-10 km about a J2 chief, 0 <= e <= 0.7, 1 <= i <= 179 deg (no critical-inclination limit: "
+          "short-period terms only); near-circular chiefs: raises where cos u ~ 0 and z != 0 (node rate unreachable by "
+          "velocity); O(J2^2 rho / a) drift left")
+_register("j2_drift_free", lambda ch, x: _j2_invariant(ch, x, "along_track"), "truth",
+          "the zero mean along-track drift condition of j2_invariant alone (mean-element rates, Schaub & Alfriend 2001 "
+          "Eq. 8-10; Brouwer short-period map): the drift-free condition of ss / ss2 written for mean elements",
+          "LVLH states 0.1-10 km about a J2 chief, 0 <= e <= 0.7, 1 <= i <= 179 deg; always reachable (along-track dv); "
+          "O(J2^2 rho / a) drift left")
 
 METHODS = tuple(REGISTRY)
 DERIVED_FOR = {k: e.derived_for for k, e in REGISTRY.items()}

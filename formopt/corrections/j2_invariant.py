@@ -229,14 +229,17 @@ def j2_invariant_correct(chief: Chief, x_lvlh, conditions: str = "both", rate: s
     return after, predicted(chief, x, after, conditions, info, rate)
 
 
-def correct(chief: Chief, x_lvlh) -> tuple[np.ndarray, dict]:
-    """The registry's ``j2_invariant`` entry: both conditions; failures as CorrectionError."""
+def correct(chief: Chief, x_lvlh, conditions: str = "both") -> tuple[np.ndarray, dict]:
+    """The registry's entries: ``j2_invariant`` (both conditions) and ``j2_drift_free``
+    (``conditions="along_track"``: the mean-element drift-free condition alone); failures as
+    CorrectionError naming the method."""
     from . import CorrectionError
 
     try:
-        return j2_invariant_correct(chief, x_lvlh, "both")
+        return j2_invariant_correct(chief, x_lvlh, conditions)
     except (J2InvariantError, np.linalg.LinAlgError) as exc:
-        raise CorrectionError(f"j2_invariant: {exc}") from None
+        name = "j2_drift_free" if conditions == "along_track" else "j2_invariant"
+        raise CorrectionError(f"{name}: {exc}") from None
 
 
 __all__ = ["correct", "CONDITIONS", "J2InvariantError", "rate_differences", "solve_min_norm", "predicted", "j2_invariant_correct",
