@@ -189,6 +189,41 @@ def _fly_truth(chief: Chief, x0_lvlh, arcs, tail_arc, tol_km: float, rate: str, 
     return fine, tail[0][0], x_tail0, err, method, m
 
 
+def lvlh_offset(rc, vc, x_lvlh, body, rate: str = "exact") -> np.ndarray:
+    """The deputy's ECI offset from the chief [d (3), d-dot (3)] of an LVLH state (Ginn Eq. 3.1,
+    3.3 inverted: d = C^T rho, d-dot = C^T (rho-dot + w x rho)), without forming the deputy's
+    ECI state (no cancellation against the chief's 7000 km)."""
+    from .frames import lvlh_rate
+
+    x = np.asarray(x_lvlh, float)
+    C = lvlh_dcm(np.asarray(rc, float), np.asarray(vc, float))
+    w = lvlh_rate(np.asarray(rc, float), np.asarray(vc, float), body, rate)
+    return np.concatenate([C.T @ x[:3], C.T @ (x[3:] + np.cross(w, x[:3]))])
+
+
+def coast_rows(x12: np.ndarray, body, span_s: float, intervals: int, m: int, use_jit=None) -> np.ndarray:
+    """[chief ECI, offset] rows (intervals + 1, 12) of one coast arc of ``span_s`` seconds from x12,
+    sampled at ``intervals`` equal intervals of m steps each: the arc map of a truth flight
+    (:func:`fly`: the same kernels, restart and step h = span / (intervals m))."""
+    rows, _ = fastprop.run_uniform(np.asarray(x12, float), (body.mu, body.re, body.j2), span_s / (intervals * m),
+                                   intervals * m, m, use_jit=use_jit)
+    return rows
+
+
+def initial_steps_per_sample(chief: Chief, x0_lvlh, impulses, t_end_s: float, samples_per_orbit: int = 100,
+                             tol_km: float = DEFAULT_TOL_KM, rate: str = "exact", tail_orbits: int = 2) -> int:
+    """Steps per sample interval the error control of :func:`fly` starts from for this flight
+    (fastprop.steps_per_orbit over the whole span, made even)."""
+    T = chief.period
+    arcs, imps = schedule(impulses, t_end_s, samples_per_orbit, T)
+    t_last = imps[-1][0] if imps else 0.0
+    Tt = orbit_period(chief, True)
+    tail_arc = (t_last, t_last + tail_orbits * Tt, int(tail_orbits) * samples_per_orbit + 1, None)
+    span = max(arcs[-1][1] if arcs else 0.0, tail_arc[1])
+    m = _initial_steps(chief, np.asarray(x0_lvlh, float), arcs + [tail_arc], span, tol_km, rate)
+    return _even_steps(m, [n for _, _, n, _ in arcs if n] + [tail_arc[2]])
+
+
 def fly(model_name: str, chief: Chief, x0_lvlh, impulses: Sequence[tuple[float, np.ndarray]], t_end_s: float,
         tail_orbits: int = 2, samples_per_orbit: int = 100, rate: str = "exact", tol_km: float = DEFAULT_TOL_KM,
         method: str = "auto", use_jit: bool | None = None, steps: Optional[int] = None) -> Flight:
@@ -295,4 +330,4 @@ def _fly_cvodes(model, chief: Chief, x0, imps, t_end_s: float, tail_orbits: int,
                   tail_period=Tt, integration_error_km=None, propagation_method="cvodes")
 
 
-__all__ = ["Flight", "fly", "schedule", "arc_samples", "METHODS"]
+__all__ = ["Flight", "fly", "schedule", "arc_samples", "METHODS", "lvlh_offset", "coast_rows", "initial_steps_per_sample"]

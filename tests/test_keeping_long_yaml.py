@@ -92,7 +92,7 @@ def _short_helix(days=0.5, **design):
     return solve_problem(problem_from_mapping(raw)).to_dict()
 
 
-def test_short_helix_kept_and_flown_in_truth():
+def test_short_helix_kept_and_flown_in_truth(tmp_path):
     d = _short_helix()
     assert d["status"] == "ok", d["failures"]
     dep = d["deputies"][0]
@@ -115,6 +115,17 @@ def test_short_helix_kept_and_flown_in_truth():
     assert dep["solver"]["engine"] == "scp" and dep["solver"]["max_defect_km"] < 1e-9
     lb = dep["lower_bound"]
     assert lb["available"] and lb["dv_mps"] <= dep["total_dv_mps"] * (1 + 1e-9)
+    env = tr["box_error_envelope"]
+    assert len(env["t_orbits"]) == int(np.ceil(d["horizon_orbits"] - 1e-9))
+    for a in ("radial", "along_track", "cross_track"):
+        assert max(env[f"{a}_km"]) == pytest.approx(tr["max_box_error_km"][a], rel=1e-12)
+    from formopt.report import plots
+
+    figs = plots.keeping_figures(d, "helix")
+    assert set(figs) == {"box_errors.png", "dv_timeline.png"}
+    for name, write in figs.items():
+        write(tmp_path / name)
+        assert (tmp_path / name).stat().st_size > 10_000
 
 
 def test_safety_constraint_binds_and_holds_in_truth():

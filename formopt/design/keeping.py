@@ -275,6 +275,7 @@ def check_flight(ctx, res: dict) -> bool:
         axis_max = np.max(np.abs(dev), axis=0)
         res["box_max_error_km"] = float(err.max())
         res["max_box_error_km"] = {a: float(v) for a, v in zip(AXES, axis_max)}
+        res["box_error_envelope"] = box_error_envelope(fl.t[sel], dev, T)
         if np.ndim(req.tolerance_km) == 1:
             tol = np.asarray(req.tolerance_km, float)
             res["tolerance_km"] = {a: float(v) for a, v in zip(AXES, tol)}
@@ -283,6 +284,19 @@ def check_flight(ctx, res: dict) -> bool:
         return float(err.max()) <= req.tolerance_km + ctx.pos_tol
     dr = ctx.drift_m_per_orbit
     return bool(np.isfinite(dr) and abs(dr) <= ctx.drift_tol)
+
+
+def box_error_envelope(t: np.ndarray, dev: np.ndarray, T: float) -> dict:
+    """Per chief orbit, the largest |r - r_ref| per axis (km) of a flight: {t_orbits (the orbit's
+    start), radial_km, along_track_km, cross_track_km} (the box-error figure's data)."""
+    k = np.floor(t / T + 1e-9).astype(int)
+    out = {"t_orbits": [], "radial_km": [], "along_track_km": [], "cross_track_km": []}
+    for j in np.unique(k):
+        m = np.max(np.abs(dev[k == j]), axis=0)
+        out["t_orbits"].append(float(j))
+        for a, v in zip(AXES, m):
+            out[f"{a}_km"].append(float(v))
+    return out
 
 
 def lower_bound_of(lb, spec, chief, x_from, x_to, tof):
@@ -428,6 +442,17 @@ class Reference:
             return self.curve(scp.sample_times_s())
         return scp.coast_reference(self.state)
 
+    def node_states(self, scp) -> np.ndarray:
+        """LVLH states (K, 6) at the impulse times: the curve and its central-difference rate
+        (h = 1 s), or the coasting state's nodes in the model."""
+        t = np.array([scp.maps.t_of_s(scp.s0 + x * scp.Ts) for x in scp.times])
+        if self.curve is not None:
+            h = 1.0
+            return np.hstack([self.curve(t), (self.curve(t + h) - self.curve(t - h)) / (2 * h)])
+        scp.set_truth_steps(self.state)
+        scp._cnodes = scp._chief_nodes()
+        return scp.forward(self.state, np.zeros((scp.K, 3)))
+
     def for_truth(self):
         """What the truth check flies against (FlightContext.reference)."""
         return self.curve if self.curve is not None else self.state
@@ -520,7 +545,7 @@ def solve_scp(problem: Problem, spec, progress, options):
         Ld = max(float(np.linalg.norm(d.lvlh[:3])), 1e-3 * L) if not spec.length_km else L
         scp = KeepingSCP(maps, H, plan.times_orbits, box=box, terminal=term, steps_per_orbit=spo, length_km=Ld,
                          min_rn_km=spec.min_rn_separation_km,
-                         max_dv_kms=(spec.max_dv_mps * 1e-3 if spec.max_dv_mps else None))
+                         max_dv_kms=(spec.max_dv_mps * 1e-3 if spec.max_dv_mps else None), flow=scp_flow(spec, maps))
         subsolver = scp.subsolver
         ref_pos = ref.model_positions(scp) if ref is not None else None
         req_d = req
@@ -532,7 +557,8 @@ def solve_scp(problem: Problem, spec, progress, options):
         build += time.perf_counter() - t0 + scp.build_s
         g, _ = impulsive.impulse_guess(plan, [(i.t_s, i.dv_kms) for i in a.impulses], T)
         say(progress, f"solving {d.name} (scp engine: {plan.count} impulses over {H:.6g} orbits)")
-        out = scp.solve(d.lvlh, g, ref_positions=ref_pos, progress=progress)
+        out = scp.solve(d.lvlh, g, ref_positions=ref_pos, progress=progress,
+                        node_guess=ref.node_states(scp) if ref is not None else None)
         runs.append(out)
         imps = [(float(t), dv) for t, dv in zip(out.times_s, out.dv_kms)]
         spec_d = replace(spec, requirement=req_d)
@@ -559,6 +585,16 @@ def solve_scp(problem: Problem, spec, progress, options):
     return res
 
 
+def scp_flow(spec, maps) -> str:
+    """The flow the scp engine linearizes: in the truth model with a box, the truth flight's own
+    arc map (formopt.flight.coast_rows: the compiled order-10 propagator, values exact to its
+    error control; Jacobians from the RK4 segments), so that the plan flown in truth is the plan
+    designed (measured: RK4 at 200 steps/orbit is 1.1e-7 km off per half-orbit arc of the helix,
+    and open loop over 60 days that took the truth box errors to 8 m radial / 40 m along-track
+    for a 5 m / 30 m box); else the RK4 segments (the full NLP's discrete map)."""
+    return "truth" if maps.layout == "eci_pair" and spec.requirement.type == "box" else "rk4"
+
+
 def formulation_text(spec) -> str:
     req, plan = spec.requirement, spec.impulses
     if req.type == "box":
@@ -572,8 +608,8 @@ def formulation_text(spec) -> str:
              f"at {plan.count} fixed times")
     safe = (f"; radial/cross-track distance >= {spec.min_rn_separation_km:g} km at the samples"
             if spec.min_rn_separation_km else "")
-    return (f"minimum total dv, {plan.count} impulses {sched}, {what}{safe}: sequential linearization of the RK4 "
-            f"flow (formopt.nlp.keeping_scp), SOCP subproblems")
+    return (f"minimum total dv, {plan.count} impulses {sched}, {what}{safe}: sequential linearization of the flow "
+            f"(formopt.nlp.keeping_scp), SOCP subproblems")
 
 
 def keeping_block(problem: Problem, spec, out, ref, req, H: float, T: float) -> dict:

@@ -103,6 +103,8 @@ def _flight_run(problem: Problem, spec, xg, impulses, L: float, check_flight, re
     flown = flown_separations(fl.lvlh[:, :3])
     if "max_box_error_km" in res:
         flown["max_box_error_km"] = dict(res["max_box_error_km"])
+    if "box_error_envelope" in res:
+        flown["box_error_envelope"] = res.pop("box_error_envelope")
     d_rn = getattr(spec, "min_rn_separation_km", None)
     if d_rn:
         res["min_rn_separation_km"] = flown["min_rn_separation_km"]

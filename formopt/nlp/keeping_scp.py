@@ -114,6 +114,8 @@ class ScpOutcome:
 
 
 SUBSOLVERS = ("clarabel", "ipopt")
+FLOWS = ("rk4", "truth")
+TRUTH_SAMPLES_PER_ORBIT = 100  # formopt.flight.fly's default: the truth flight's arc grid
 
 
 def default_subsolver() -> str:
@@ -192,8 +194,13 @@ class KeepingSCP:
     def __init__(self, maps: ModelMaps, horizon_orbits: float, times_orbits: Sequence[float], box: Optional[Box] = None,
                  terminal: Optional[tuple] = None, steps_per_orbit: int = 200, length_km: float = 1.0,
                  min_rn_km: Optional[float] = None, max_dv_kms: Optional[float] = None, safety_samples_per_orbit: int = 20,
-                 subsolver: str = "auto"):
+                 subsolver: str = "auto", flow: str = "rk4"):
         t0 = time.perf_counter()
+        if flow not in FLOWS:
+            raise ValueError(f"flow must be one of {FLOWS}, got {flow!r}")
+        if flow == "truth" and (maps.layout != "eci_pair" or terminal is not None):
+            raise ValueError("flow 'truth' is for the truth model (chief and deputy ECI) with a box requirement")
+        self.flow = flow
         if subsolver not in SUBSOLVERS + ("auto",):
             raise ValueError(f"subsolver must be one of {SUBSOLVERS} or auto, got {subsolver!r}")
         self.subsolver = default_subsolver() if subsolver == "auto" else subsolver
@@ -260,6 +267,18 @@ class KeepingSCP:
         self.sample_orbits = np.array(st)
         self.sample_owner = owner
         self.sample_s = self.s0 + self.Ts * self.sample_orbits
+        if self.flow == "truth":
+            from ..flight import arc_samples
+
+            T = self.Ts  # time model: s = t
+
+            def tgrid(a, b, m):
+                n0 = arc_samples(a * T, b * T, TRUTH_SAMPLES_PER_ORBIT, T) - 1
+                n = n0 if n0 % m == 0 else m * int(math.ceil(n0 / m))
+                return n, n // m
+
+            self.pre_truth = tgrid(self.pre[0], self.pre[1], 1) if self.pre is not None else None
+            self.seg_truth = [None if sg is None else tgrid(sg[0], sg[1], sg[4]) for sg in segs]
 
     def sample_times_s(self) -> np.ndarray:
         return np.array([self.maps.t_of_s(s) for s in self.sample_s])
@@ -267,6 +286,21 @@ class KeepingSCP:
     # -------------------------------------------------------------- numeric passes
     def _chief_nodes(self) -> np.ndarray:
         """The chief part at each impulse time (n_part, K), from one chief-only pass."""
+        if self.flow == "truth":
+            from ..flight import coast_rows
+
+            chief = self.maps.chief
+            x = np.concatenate([chief.r, chief.v, np.zeros(6)])
+            if self.pre is not None:
+                x = coast_rows(x, chief.body, (self.pre[1] - self.pre[0]) * self.Ts, self.pre_truth[0], self.m_truth)[-1]
+                x[6:] = 0.0
+            out = np.zeros((6, self.K))
+            for k, sg in enumerate(self.segs):
+                out[:, k] = x[:6]
+                if sg is not None:
+                    x = coast_rows(x, chief.body, (sg[1] - sg[0]) * self.Ts, self.seg_truth[k][0], self.m_truth)[-1]
+                    x[6:] = 0.0
+            return out
         order = ([self.pre] if self.pre is not None else []) + [sg[:3] for sg in self.segs if sg is not None]
         C = chief_pass(self.maps, [self.s0 + a * self.Ts for a, _, _ in order], [(b - a) * self.Ts for a, b, _ in order],
                        [n for _, _, n in order])
@@ -299,13 +333,38 @@ class KeepingSCP:
             for i, k in enumerate(ks):
                 Ls[k] = Lf[:, i * m : (i + 1) * m]
                 Js[k] = J[:, i * 6 : (i + 1) * 6]
+        if self.flow == "truth":  # the values from the exact flow; the RK4 Jacobians stay (Gauss-Newton)
+            for k, sg in enumerate(self.segs):
+                if sg is not None:
+                    Ls[k] = self._truth_segment(k, x_plus[k])
         return {"L": Ls, "J": Js}
+
+    def _truth_segment(self, k: int, x_plus: np.ndarray, pre: bool = False) -> np.ndarray:
+        """LVLH (6, m) at segment k's samples flown in truth (formopt.flight.coast_rows: the truth
+        flight's arc map) from the LVLH state x_plus after the impulse."""
+        from ..flight import coast_rows, lvlh_offset
+        from ..frames import eci_to_lvlh_batch
+
+        chief = self.maps.chief
+        if pre:
+            a, b, _ = self.pre
+            n, stride = self.pre_truth
+            c = np.concatenate([chief.r, chief.v])
+        else:
+            a, b = self.segs[k][0], self.segs[k][1]
+            n, stride = self.seg_truth[k]
+            c = self._cnodes[:, k]
+        x12 = np.concatenate([c, lvlh_offset(c[:3], c[3:], x_plus, chief.body, self.maps.rate)])
+        rows = coast_rows(x12, chief.body, (b - a) * self.Ts, n, self.m_truth)[stride::stride]
+        return eci_to_lvlh_batch(rows[:, :6], rows[:, :6] + rows[:, 6:], chief.body, self.maps.rate).T
 
     def _x0(self, x_given) -> np.ndarray:
         """The node before the first impulse: the given state, coasted to t_0 if t_0 > 0."""
         x = np.asarray(x_given, float)
         if self.pre is None:
             return x.copy()
+        if self.flow == "truth":
+            return self._truth_segment(-1, x, pre=True)[:, -1]
         a, b, n = self.pre
         F = segment_jacobian(self.maps, n, 1)
         c0 = self.maps.chief_part0() if self.maps.n_part else np.zeros(1)
@@ -323,10 +382,25 @@ class KeepingSCP:
                 nodes[k + 1] = xp
                 continue
             a, b, n, q, m, _ = sg
+            if self.flow == "truth":
+                nodes[k + 1] = self._truth_segment(k, xp)[:, -1]
+                continue
             F = segment_jacobian(self.maps, q, m)
             Lf, _, _ = F(xp, self._cnodes[:, k], self.cp, self.s0 + a * self.Ts, (b - a) * self.Ts)
             nodes[k + 1] = np.array(Lf)[:, -1]
         return nodes
+
+    def set_truth_steps(self, x_given) -> None:
+        """Steps per truth sample interval: where the truth flight's error control starts for this
+        schedule (formopt.flight.initial_steps_per_sample)."""
+        if self.flow != "truth":
+            return
+        from ..flight import initial_steps_per_sample
+
+        chief = self.maps.chief
+        imps = [(float(t) * chief.period, np.zeros(3)) for t in self.times]
+        self.m_truth = initial_steps_per_sample(chief, x_given, imps, self.H * chief.period, TRUTH_SAMPLES_PER_ORBIT,
+                                                rate=self.maps.rate)
 
     def _terminal_fn(self):
         """h(x+ (6), cpart, cp, s) and its Jacobian (1 x 6), scaled, or None."""
@@ -580,17 +654,24 @@ class KeepingSCP:
     # -------------------------------------------------------------- driver
     def solve(self, x_given, dv_guess=None, reference: Optional[Callable] = None, ref_positions=None,
               defect_tol_km: float = DEFECT_TOL_KM, dv_rtol: float = DV_RTOL, max_iter: int = MAX_ITER,
-              progress=None) -> ScpOutcome:
+              progress=None, node_guess=None) -> ScpOutcome:
         """Iterate to convergence (module docstring). ``ref_positions`` (m, 3): the reference at
-        the sample times (:meth:`sample_times_s`), or ``reference(t_s) -> (m, 3)``."""
+        the sample times (:meth:`sample_times_s`), or ``reference(t_s) -> (m, 3)``. ``node_guess``
+        (K, 6): LVLH states before the impulses to start the multiple shooting from (e.g. the
+        reference there; node 0 is always the given state), else the forward pass of dv_guess
+        (measured: the 90-day helix's first subproblem about its uncontrolled forward pass,
+        1 km off the reference at the end, was declared infeasible; started on the reference it
+        is not)."""
         t0 = time.perf_counter()
         timings = {"chief_pass": 0.0, "linearize": 0.0, "subproblem_build": 0.0, "subproblem_solve": 0.0}
         tc = time.perf_counter()
+        self.set_truth_steps(x_given)
         self._cnodes = self._chief_nodes()
         timings["chief_pass"] = time.perf_counter() - tc
         K = self.K
         dv = np.zeros((K, 3)) if dv_guess is None else np.asarray(dv_guess, float).reshape(K, 3).copy()
-        nodes = self.forward(x_given, dv)
+        nodes = self.forward(x_given, dv) if node_guess is None else np.asarray(node_guess, float).copy()
+        nodes[0] = self._x0(x_given)
         ref = None
         if self.box is not None:
             ref = np.asarray(ref_positions if ref_positions is not None else reference(self.sample_times_s()), float)
@@ -669,6 +750,7 @@ class KeepingSCP:
     def coast_reference(self, x_ref_lvlh) -> np.ndarray:
         """A coasting reference orbit (the given or target state at the epoch) at the sample
         times, flown through the same segments with zero impulses (m, 3)."""
+        self.set_truth_steps(x_ref_lvlh)
         self._cnodes = self._chief_nodes()
         nodes = self.forward(x_ref_lvlh, np.zeros((self.K, 3)))
         ev = self.evaluate(nodes)

@@ -5,6 +5,10 @@
   panel per axis, the along-track drift per orbit in the legend (Ginn Fig. 4.8, 5.5-5.8 style);
 - ``dv_figure``: Δv per strategy (analytical methods vs optimized) with the truth drift per orbit
   written beside each bar.
+- ``box_error_figure``: keeping: the per-orbit largest |r - r_ref| per axis over the mission,
+  flown in truth, with the box half-sizes;
+- ``dv_timeline_figure``: keeping: |Δv| of every manoeuvre on a time line and the cumulative Δv;
+- ``keeping_figures``: the two above from a solve document (``result.json``), name -> writer.
 Each function takes plain arrays and a path and writes one PNG.
 """
 from __future__ import annotations
@@ -103,3 +107,76 @@ def dv_figure(path: Path, strategies: Sequence[dict], title: str) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=DPI)
     plt.close(fig)
+
+
+AXES = ("radial", "along_track", "cross_track")
+
+
+def box_error_figure(path: Path, series: Sequence[dict], title: str) -> None:
+    """series: [{"label", "t_days": (N,), "error_km": {axis: (N,)}, "tolerance_km": {axis: float} | float}]
+    (axis: radial, along_track, cross_track): one panel per axis, errors in m, log scale."""
+    fig, axes = plt.subplots(3, 1, figsize=(10, 8.5), sharex=True)
+    for s in series:
+        for k, (ax, a) in enumerate(zip(axes, AXES)):
+            (line,) = ax.semilogy(s["t_days"], np.maximum(np.asarray(s["error_km"][a]) * 1e3, 1e-6), lw=0.9,
+                                  label=s["label"] if k == 0 else None)
+            tol = s.get("tolerance_km")
+            if tol is not None:
+                tv = tol[a] if isinstance(tol, dict) else tol
+                ax.axhline(1e3 * tv, color=line.get_color(), ls="--", lw=0.8)
+    for ax, a in zip(axes, AXES):
+        ax.set_ylabel(f"{a.replace('_', '-')} |error| [m]")
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0].legend(fontsize=8, loc="lower right")
+    axes[-1].set_xlabel("time [days]  (per chief orbit: the largest error in truth; dashed: box half-size)")
+    fig.suptitle(textwrap.fill(title, 90))
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+
+
+def dv_timeline_figure(path: Path, series: Sequence[dict], title: str) -> None:
+    """series: [{"label", "t_days": (K,), "dv_mps": (K,) impulse norms}]: the manoeuvres on a time
+    line (top, mm/s) and the cumulative Δv (bottom, m/s)."""
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(10, 7), sharex=True)
+    for s in series:
+        t = np.asarray(s["t_days"], float)
+        dv = np.asarray(s["dv_mps"], float)
+        (line,) = a1.plot(t, 1e3 * dv, ".", ms=2.5, label=s["label"])
+        a1.vlines(t, 0, 1e3 * dv, color=line.get_color(), lw=0.4)
+        a2.plot(np.concatenate([[0.0], t]), np.concatenate([[0.0], np.cumsum(dv)]), drawstyle="steps-post",
+                color=line.get_color(), label=f"{s['label']}: {np.sum(dv):.4g} m/s")
+    a1.set_ylabel("Δv per manoeuvre [mm/s]")
+    a2.set_ylabel("cumulative Δv [m/s]")
+    a2.set_xlabel("time [days]")
+    for ax in (a1, a2):
+        ax.grid(True, alpha=0.3)
+    a2.legend(fontsize=8, loc="upper left")
+    fig.suptitle(textwrap.fill(title, 90))
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+
+
+def keeping_figures(res: dict, title: str) -> dict:
+    """{"box_errors.png": writer, "dv_timeline.png": writer} from a keeping solve document (the
+    deputies' impulses and truth.box_error_envelope); {} for other documents."""
+    deps = [d for d in res.get("deputies", []) if d.get("impulses")]
+    if res.get("type") != "keeping" or not deps:
+        return {}
+    T = float(res["chief"]["period_s"])
+    dvs = [{"label": d["name"], "t_days": [i["t_s"] / 86400.0 for i in d["impulses"]],
+            "dv_mps": [float(np.linalg.norm(i["dv_mps"])) if "dv_mps" in i else 1e3 * float(np.linalg.norm(i["dv_kms"]))
+                       for i in d["impulses"]]} for d in deps]
+    figs = {"dv_timeline.png": lambda p: dv_timeline_figure(p, dvs, title + ": manoeuvres and cumulative Δv")}
+    boxes = []
+    for d in deps:
+        env = (d.get("truth") or {}).get("box_error_envelope")
+        if env:
+            boxes.append({"label": d["name"], "t_days": np.asarray(env["t_orbits"]) * T / 86400.0,
+                          "error_km": {a: env[f"{a}_km"] for a in AXES},
+                          "tolerance_km": d.get("tolerance_km", (d.get("truth") or {}).get("requirement_residual", {})
+                                                .get("tolerance_km"))})
+    if boxes:
+        figs["box_errors.png"] = lambda p: box_error_figure(p, boxes, title + ": box error per axis in truth")
+    return figs
