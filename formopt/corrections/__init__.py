@@ -48,6 +48,8 @@ import numpy as np
 from ..constants import ConfigError
 from ..elements import Chief
 from ..io import short
+from .j2_invariant import J2InvariantError, j2_invariant_correct
+
 
 @dataclass(frozen=True)
 class MethodEntry:
@@ -359,9 +361,10 @@ _register("energy", lambda ch, x, solve_for=None: _energy(ch, x, solve_for), "no
 
 
 def _j2_invariant(chief: Chief, x, conditions: str):
-    from .j2_invariant import correct  # (it imports this package's Correction types)
-
-    return correct(chief, x, conditions)
+    try:
+        return j2_invariant_correct(chief, x, conditions)
+    except J2InvariantError as exc:
+        raise CorrectionError(f"{'j2_drift_free' if conditions == 'along_track' else 'j2_invariant'}: {exc}") from None
 
 
 _register("j2_invariant", lambda ch, x: _j2_invariant(ch, x, "both"), "truth",

@@ -230,16 +230,13 @@ def j2_invariant_correct(chief: Chief, x_lvlh, conditions: str = "both", rate: s
 
 
 def correct(chief: Chief, x_lvlh, conditions: str = "both") -> tuple[np.ndarray, dict]:
-    """The registry's entries: ``j2_invariant`` (both conditions) and ``j2_drift_free``
-    (``conditions="along_track"``: the mean-element drift-free condition alone); failures as
-    CorrectionError naming the method."""
-    from . import CorrectionError
-
+    """The registry's entries (formopt.corrections: ``j2_invariant`` = both conditions,
+    ``j2_drift_free`` = ``conditions="along_track"``): (corrected state, predicted); raises
+    J2InvariantError (the registry turns it into CorrectionError naming the method)."""
     try:
         return j2_invariant_correct(chief, x_lvlh, conditions)
-    except (J2InvariantError, np.linalg.LinAlgError) as exc:
-        name = "j2_drift_free" if conditions == "along_track" else "j2_invariant"
-        raise CorrectionError(f"{name}: {exc}") from None
+    except np.linalg.LinAlgError as exc:
+        raise J2InvariantError(f"singular Newton step ({exc})") from None
 
 
 __all__ = ["correct", "CONDITIONS", "J2InvariantError", "rate_differences", "solve_min_norm", "predicted", "j2_invariant_correct",
