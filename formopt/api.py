@@ -265,6 +265,7 @@ class Design:
             raise InputError([f"design.{m}" for m in exc.errors]) from None
 
     def to_mapping(self) -> dict:
+        """The ``design:`` block: ``type`` followed by the fields given (YAML names and units)."""
         return {"type": self.type, **copy.deepcopy(self.fields)}
 
     def replace(self, **fields) -> "Design":

@@ -53,14 +53,20 @@ class Figure:
     rel_diff: Optional[float]
 
     def agrees(self, rtol: float) -> bool:
+        """True when the relative difference is known and at most ``rtol``."""
         return self.rel_diff is not None and self.rel_diff <= rtol
 
     def to_dict(self) -> dict:
+        """``{stored, recomputed, rel_diff}`` (the figure's entry in verify.json)."""
         return {"stored": self.stored, "recomputed": self.recomputed, "rel_diff": self.rel_diff}
 
 
 @dataclass
 class DeputyVerification:
+    """One deputy flown again: its figures (:class:`Figure`), the truth check's verdict stored and
+    recomputed, and the one-line errors of a flight that failed now (``error``) or in the solve
+    (``stored_error``)."""
+
     name: str
     kind: str                               # "shooting" | "flight"
     figures: list = field(default_factory=list)   # [Figure]
@@ -70,11 +76,14 @@ class DeputyVerification:
     stored_error: Optional[str] = None      # the solve's truth flight had failed (its reason)
 
     def agrees(self, rtol: float) -> bool:
+        """Every figure within ``rtol`` and the same verdict; a failed flight agrees only with a
+        stored failed flight."""
         if self.error is not None or self.stored_error is not None:   # a failed flight reproduces as a failed flight
             return self.error is not None and self.stored_error is not None
         return all(f.agrees(rtol) for f in self.figures) and self.passed_stored == self.passed_recomputed
 
     def to_dict(self, rtol: float) -> dict:
+        """The deputy's entry in verify.json (``agree`` judged at ``rtol``)."""
         return {"name": self.name, "kind": self.kind, "agree": self.agrees(rtol), "error": self.error,
                 "stored_error": self.stored_error,
                 "passed": {"stored": self.passed_stored, "recomputed": self.passed_recomputed},
@@ -95,15 +104,18 @@ class VerifyResult:
 
     @property
     def agree(self) -> bool:
+        """Every deputy and every whole-document figure agrees at ``rtol`` (``formopt verify`` exits 0)."""
         return all(d.agrees(self.rtol) for d in self.deputies) and all(f.agrees(self.rtol) for f in self.figures)
 
     @property
     def max_rel_diff(self) -> Optional[float]:
+        """The largest relative difference of all comparable figures (None if there is none)."""
         v = [f.rel_diff for d in self.deputies for f in d.figures if f.rel_diff is not None]
         v += [f.rel_diff for f in self.figures if f.rel_diff is not None]
         return max(v) if v else None
 
     def to_dict(self) -> dict:
+        """verify.json: the run's settings, ``agree``, ``max_rel_diff`` and every figure."""
         from .design.results import SCHEMA_VERSION
 
         return {"schema_version": SCHEMA_VERSION, "command": "verify", "problem": self.problem, "type": self.type,

@@ -65,6 +65,8 @@ class IntegrationFailure(RuntimeError):
         super().__init__(f"model {model}, deputy {deputy}: integration failed{when}: {self.reason}")
 
     def as_dict(self) -> dict:
+        """The failure as the document fields of the affected deputy (``failed``, ``error``,
+        ``failed_at_t_s`` in s, ``failed_at_orbit``, ``reason``, ``model``, ``deputy``)."""
         return {"failed": True, "error": str(self), "model": self.model, "deputy": self.deputy,
                 "failed_at_t_s": self.t_s, "failed_at_orbit": self.orbit, "reason": self.reason}
 

@@ -19,32 +19,17 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 
-# Missing docstrings in files this check's author does not own (the lead fills them); each entry
+# Missing docstrings in files that other engineers are editing (the lead fills them); each entry
 # is "module.qualname" of the object's definition. Remove a line when its docstring is written
-# (`python tests/test_docstrings.py --stale` lists the entries documented or gone since). The list
-# was taken from the committed tree (e.g. Correction.dv_kms) and from other engineers' work in
-# progress at the same time (the *_table methods), so both states pass; no test fails on a stale
-# entry, because one file can be documented in one state and not in the other.
+# (`python tests/test_docstrings.py --stale` lists the entries documented or gone since). No test
+# fails on a stale entry, because one file can be documented in one engineer's working tree and
+# not in another's. formopt/api.py, refly.py, tasks.py, corrections/__init__.py and the
+# DesignResult / Impulse / AlternativeDesign classes of design/results.py have no entry left.
 ALLOWED_MISSING = frozenset({
-    # formopt/api.py
-    "formopt.api.Design.to_mapping",
     # formopt/constants.py
     "formopt.constants.Body.with_j2",
-    # formopt/corrections/__init__.py
-    "formopt.corrections.Correction.position_change_km",
-    "formopt.corrections.Correction.dv_kms",
-    "formopt.corrections.Correction.dv_norm_kms",
-    # formopt/design/results.py
-    "formopt.design.results.AlternativeDesign.to_dict",
+    # formopt/design/results.py (TruthResult / DeputyResult)
     "formopt.design.results.DeputyResult.to_dict",
-    "formopt.design.results.DesignResult.analytical_summary",
-    "formopt.design.results.DesignResult.deputies_table",
-    "formopt.design.results.DesignResult.impulses_table",
-    "formopt.design.results.DesignResult.status",
-    "formopt.design.results.DesignResult.strategies_table",
-    "formopt.design.results.DesignResult.to_dict",
-    "formopt.design.results.DesignResult.total_dv_mps",
-    "formopt.design.results.Impulse.to_dict",
     "formopt.design.results.TruthResult.failed",
     "formopt.design.results.TruthResult.to_dict",
     # formopt/design/spec.py
@@ -53,19 +38,6 @@ ALLOWED_MISSING = frozenset({
     "formopt.design.spec.DesignCollector.integer",
     "formopt.design.spec.DesignCollector.number",
     "formopt.design.spec.TruthCheck",
-    # formopt/refly.py
-    "formopt.refly.DeputyVerification",
-    "formopt.refly.DeputyVerification.agrees",
-    "formopt.refly.DeputyVerification.to_dict",
-    "formopt.refly.Figure.agrees",
-    "formopt.refly.Figure.to_dict",
-    "formopt.refly.VerifyResult.agree",
-    "formopt.refly.VerifyResult.max_rel_diff",
-    "formopt.refly.VerifyResult.to_dict",
-    # formopt/tasks.py
-    "formopt.tasks.CorrectionResult.deputies_table",
-    "formopt.tasks.IntegrationFailure.as_dict",
-    "formopt.tasks.PropagationResult.deputies_table",
 })
 
 

@@ -112,6 +112,7 @@ class Correction:
 
     @property
     def position_change_km(self) -> np.ndarray:
+        """after - before in position, LVLH, km (3); zero unless a position component was solved for."""
         return self.after[:3] - self.before[:3]
 
 

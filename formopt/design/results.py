@@ -72,6 +72,8 @@ class Impulse:
     t_orbits: Optional[float] = None
 
     def to_dict(self) -> dict:
+        """The impulse's document row: ``t_s`` (s), ``dv_mps`` (LVLH, m/s); with ``t_orbits`` also
+        ``t_orbits`` and ``dv_norm_mps`` (m/s)."""
         dv = np.asarray(self.dv_kms, float)
         if self.t_orbits is None:
             return {"t_s": self.t_s, "dv_mps": (1e3 * dv).tolist()}
@@ -140,6 +142,8 @@ class AlternativeDesign:
     reference: Optional[np.ndarray] = field(default=None, repr=False)
 
     def to_dict(self) -> dict:
+        """The design's document block (``analytical`` / ``single_impulse`` of a deputy): method,
+        total_dv_mps (m/s), its impulses, its truth flight, and ``reference_lvlh`` (km, km/s) for box keeping."""
         d: dict = {"method": self.method}
         _put(d, "designed_lvlh", self.designed_lvlh)
         d["total_dv_mps"] = self.total_dv_mps
@@ -235,13 +239,18 @@ class DesignResult(Mapping):
     # ------------------------------------------------------------ derived blocks
     @property
     def status(self) -> str:
+        """``"ok"`` when ``failures`` is empty (no deputy's Ipopt run, truth flight or truth check
+        failed, and the truth separation met ``min_separation_km``), else ``"failed"``."""
         return "ok" if not self.failures else "failed"
 
     @property
     def total_dv_mps(self) -> float:
+        """The optimized Δv of the formation, m/s: the sum of the deputies' ``total_dv_mps``."""
         return float(sum(d.total_dv_mps for d in self.deputies))
 
     def analytical_summary(self) -> dict:
+        """The document's ``analytical`` block: the analytical designs beside the optimized one
+        (method, total Δv in m/s, per-deputy truth drift in m/orbit, residuals, verdicts)."""
         an = [d.analytical for d in self.deputies if d.analytical is not None]
         tot = [a.total_dv_mps for a in an]
         methods = sorted({a.method for a in an})
@@ -263,6 +272,7 @@ class DesignResult(Mapping):
 
     # ------------------------------------------------------------ the document
     def to_dict(self) -> dict:
+        """The result document (result.json of ``formopt solve`` / ``compare``, schema_version "2")."""
         d: dict = {"problem": self.problem, "type": self.type, "model": self.model, "status": self.status,
                    "failures": list(self.failures), "horizon_orbits": self.horizon_orbits, "verify_orbits": self.verify_orbits,
                    "length_scale_km": self.length_scale_km, "units": dict(UNITS), "body": self.body,
