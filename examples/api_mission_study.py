@@ -113,6 +113,7 @@ def plot_sweep(rows: list[dict], path: Path) -> Path:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import matplotlib.ticker
 
     rho = [float(r["deputies[0].projected_circular.rho_km"]) for r in rows]
     fig, ax = plt.subplots(1, 2, figsize=(9, 3.5))
@@ -124,6 +125,9 @@ def plot_sweep(rows: list[dict], path: Path) -> Path:
     ax[1].semilogx(rho, [float(r["ss_drift_m_per_orbit"]) for r in rows], "s--", label="ss correction")
     ax[1].set(xlabel="rho (km)", ylabel="truth drift (m/orbit)")
     ax[1].legend()
+    for a in ax:   # label the sizes themselves: the log axis' minor tick labels overlap
+        a.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+        a.set_xticks(rho, [f"{r:g}" for r in rho])
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)
