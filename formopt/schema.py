@@ -163,7 +163,10 @@ FIELDS: tuple[Field, ...] = (
       "> 0, or a mapping {radial, along_track, cross_track}",
       "box half-size: a number bounds the 3-D distance |r - r_ref|, the mapping each LVLH axis. A per-axis box "
       "needs at least two manoeuvre phases per orbit: an impulse leaves the radial and cross-track position at its "
-      "own phase one orbit later unchanged, and J2 moves the radial position ~1 m per orbit in LEO"),
+      "own phase one orbit later unchanged, and J2 moves the radial position ~1 m per orbit in LEO (refused with "
+      "every_orbits a whole number); two phases half an orbit apart leave the cross-track position at those phases "
+      "unchanged too (sin(n T/2) = 0): put them away from the nodes when J2 drifts the node (an inclination "
+      "difference near polar orbits)"),
     F("design.requirement.tolerance_km.radial", "km", "(required)", "> 0", "radial (x) half-size"),
     F("design.requirement.tolerance_km.along_track", "km", "(required)", "> 0", "along-track (y) half-size"),
     F("design.requirement.tolerance_km.cross_track", "km", "(required)", "> 0", "cross-track (z) half-size"),

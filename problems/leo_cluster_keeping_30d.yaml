@@ -5,10 +5,14 @@ description: >
   days in J2 truth, each deputy inside a box of 1 % of its size (the largest |r| of its nominal
   curve over one orbit: 5.6, 11.2, 16.8, 22.4 m) on all three axes about its nominal
   projected-circular orbit (the periodic HCW curve at the chief's mean argument-of-latitude rate
-  in truth). Two manoeuvre phases per orbit (every 0.5 orbit: 876 impulses per deputy, in-plane
-  and out-of-plane). The deputies at phases 90 and 270 deg have their cross-track motion from an
-  inclination difference: differential nodal precession (d(RAAN rate)/di = -tan(i) RAAN rate)
-  would grow it from 1 to 3.7 km and from 2 to 7.4 km in 30 days; here out-of-plane burns hold it.
+  in truth). Two manoeuvre phases per orbit, a quarter orbit after the chief's nodes (every 0.5
+  orbit from 0.25: 875 impulses per deputy, in-plane and out-of-plane). The deputies at phases 90
+  and 270 deg have their cross-track motion from an inclination difference: differential nodal
+  precession (d(RAAN rate)/di = -tan(i) RAAN rate) would grow it from 1 to 3.7 km and from 2 to
+  7.4 km in 30 days; out-of-plane burns hold it, and they must come away from the nodes: a
+  burn at a node changes only the relative inclination, and two phases half an orbit apart
+  never change the cross-track position at their own phases (HCW: sin(n T/2) = 0), where the
+  node drift shows (measured: with the burns at the nodes the 11 m box is infeasible).
   Engine: formopt.nlp.keeping_scp.
 body: earth_jgm2
 chief:
@@ -27,6 +31,6 @@ design:
   model: truth
   warm_start: none
   horizon_days: 30
-  impulses: {every_orbits: 0.5}
+  impulses: {every_orbits: 0.5, offset_orbits: 0.25}
   requirement: {type: box, reference: nominal, size_fraction: 0.01, samples_per_orbit: 20}
   steps_per_orbit: 200

@@ -25,6 +25,9 @@ DATA = ROOT / "tests" / "data" / "design_documents"
 TIMING = {"wall_s", "wall_s_total", "build_s", "wall_s_from_given_state", "wall_s_from_warm_start", "t_wall_s"}
 PROPAGATOR = {"propagation_method", "integration_error_km"}
 TRUTH_KEYS = {"truth", "min_separation_truth_km"}
+# added to the truth blocks of flights by issue 12 (formopt.design.truth: the separations flown,
+# the box errors per axis): in the new document only
+FLOWN_KEYS = {"min_rn_separation_km", "min_separation_km", "max_box_error_km", "box_error_envelope"}
 
 
 def diff(a, b, path="", rtol=1e-9, atol=1e-10, truth_tol=(1e-4, 1e-6), in_truth=False) -> list:
@@ -33,7 +36,8 @@ def diff(a, b, path="", rtol=1e-9, atol=1e-10, truth_tol=(1e-4, 1e-6), in_truth=
     out = []
     r, t = (truth_tol if in_truth else (rtol, atol))
     if isinstance(a, dict) and isinstance(b, dict):
-        if set(a) != set(b):
+        extra = set(a) - set(b)
+        if set(a) != set(b) and not (in_truth and extra <= FLOWN_KEYS and set(b) <= set(a)):
             out.append(f"{path}: keys {sorted(set(a) ^ set(b))}")
         for k in set(a) & set(b):
             if k in TIMING or (in_truth and k in PROPAGATOR):

@@ -110,6 +110,11 @@ def test_short_helix_kept_and_flown_in_truth(tmp_path):
     assert len(ref["t_s"]) >= 20 * d["horizon_orbits"] and ref["t_s"][0] == 0 and ref["t_s"][-1] == pytest.approx(H_s)
     assert np.shape(ref["r_km"]) == (len(ref["t_s"]), 3)
     assert ref["kind"] == "nominal" and ref["rate_rad_s"] > 0
+    from formopt.design.keeping import reference_curve_from_document
+
+    curve = reference_curve_from_document(dep, problem_from_mapping(helix()).chief)  # what formopt verify needs
+    np.testing.assert_allclose(curve(np.array(ref["t_s"])), np.array(ref["r_km"]), rtol=0, atol=1e-12)
+    assert abs(ref["rate_rad_s"] / problem_from_mapping(helix()).chief.n - 1) > 1e-4  # not the osculating n
     t_imp = [i["t_s"] for i in dep["impulses"]]
     assert np.allclose(np.diff(t_imp), 0.5 * d["chief"]["period_s"])
     assert dep["solver"]["engine"] == "scp" and dep["solver"]["max_defect_km"] < 1e-9

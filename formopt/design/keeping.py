@@ -476,14 +476,29 @@ def nominal_reference(problem: Problem, deputy, span_s: float, rate: Optional[fl
         return Reference("nominal", curve=lambda t: th_periodic_curve(params, deputy.rho0_km, chief, na, t),
                          info={"curve": "periodic Tschauner-Hempel orbit (Sengupta Eq. 16-22) at the chief's Kepler true "
                                         "anomaly", "rate_rad_s": na, "rate_is": "anomalistic mean motion in J2 truth",
-                               "period_s": Ta})
+                               "period_s": Ta, "th_params": [float(v) for v in params], "rho0_km": float(deputy.rho0_km)})
     w = chief_latitude_rate(chief, span_s) if rate is None else float(rate)
     x0 = np.asarray(deputy.lvlh, float)
     n = chief.n
     return Reference("nominal", curve=lambda t: hcw_periodic_curve(x0, n, w, t),
                      info={"curve": "periodic part of the HCW orbit through the given state (Ginn Eq. 4.15)",
                            "rate_rad_s": w, "rate_is": "the chief's mean argument-of-latitude rate in J2 truth (draconitic)",
-                           "period_s": 2.0 * np.pi / w})
+                           "period_s": 2.0 * np.pi / w, "through_lvlh": x0.tolist(), "hcw_mean_motion_rad_s": n})
+
+
+def reference_curve_from_document(dep: dict, chief):
+    """The nominal reference curve of a stored deputy block (result.json ``reference_lvlh`` of
+    kind nominal: its rate and the curve's own parameters), t_s -> positions (N, 3), or None for
+    a coasting reference (then ``analytical.reference_lvlh`` is the state). For ``formopt verify``."""
+    ref = dep.get("reference_lvlh")
+    if not isinstance(ref, dict) or ref.get("kind") != "nominal":
+        return None
+    w = float(ref["rate_rad_s"])
+    if "th_params" in ref:
+        params, rho0 = tuple(ref["th_params"]), float(ref["rho0_km"])
+        return lambda t: th_periodic_curve(params, rho0, chief, w, t)
+    x0, n = np.asarray(ref["through_lvlh"], float), float(ref["hcw_mean_motion_rad_s"])
+    return lambda t: hcw_periodic_curve(x0, n, w, t)
 
 
 def deputy_reference(problem: Problem, spec, deputy, analytical_design, target) -> Reference:
@@ -534,6 +549,9 @@ def solve_scp(problem: Problem, spec, progress, options):
         a = analytical(problem, spec, maps, None, d.lvlh, tgt)
         used.add(a.method)
         ref = deputy_reference(problem, spec, d, a, tgt) if req.type == "box" else None
+        if ref is not None and ref.kind == "nominal":  # its truth check flies against the curve (reference_lvlh)
+            a.reference = None
+            a.extra["reference_is"] = "the nominal curve (deputies[].reference_lvlh)"
         t0 = time.perf_counter()
         box = term = None
         if req.type == "box":
