@@ -65,6 +65,41 @@ def _tutorial_table() -> list[dict]:
     return rows
 
 
+def _tutorial_printed_frame() -> list[dict]:
+    """The DataFrame the study printed, as quoted in step 6 of docs/tutorial.md (m/s, m/orbit; NaN
+    cells left out): {column: value} per row, "deputy" and "design" as text."""
+    text = (ROOT / "docs" / "tutorial.md").read_text()
+    section = text.split("## 6.")[1].split("## 7.")[0]
+    block = next(b for b in section.split("```")[1::2] if b.strip().startswith("deputy"))
+    lines = [l for l in block.splitlines() if l.strip()]
+    cols = lines[0].split()
+    rows = []
+    for line in lines[1:]:
+        m = re.match(r"\s*\d+\s+(\S+)\s+(truth shooting|keeping 10 orbits)\s+(.*)$", line)
+        assert m, line
+        values = m.group(3).split()
+        assert len(values) == len(cols) - 2, line
+        row = {"deputy": m.group(1), "design": m.group(2)}
+        row.update({k: float(v) for k, v in zip(cols[2:], values) if v != "NaN"})
+        rows.append(row)
+    return rows
+
+
+STALE_NAMES = ("as_dataframe", '["dv_norm"]', "dv_kms", "km/s  |dv|", "schema_version \"1\"")
+
+
+def test_tutorial_uses_no_removed_names():
+    """Names and output forms gone with schema_version 2 (issue 13) are not quoted any more."""
+    text = (ROOT / "docs" / "tutorial.md").read_text()
+    assert not [s for s in STALE_NAMES if s in text]
+
+
+def test_tutorial_printed_frame_parses():
+    rows = _tutorial_printed_frame()
+    assert [r["deputy"] for r in rows] == ["pco0.5km", "pco1km", "pco2km", "pco1km_injected"]
+    assert rows[1]["dv_opt_mps"] == 0.002350 and "dv_hcw_mps" not in rows[1] and rows[3]["dv_hcw_mps"] == 0.031205
+
+
 def _digits(key: str) -> float:
     """Relative tolerance of a tutorial cell: half a unit of its last printed digit (4-5 significant
     digits; the optimized drifts, 1e-4 m/orbit and below, with 2)."""
@@ -93,3 +128,9 @@ def test_mission_study_matches_the_tutorial(tmp_path):
         assert set(numeric) == {k for k in g if k not in ("deputy", "design")}
         for k in numeric:
             assert g[k] == pytest.approx(w[k], rel=_digits(k)), (g["deputy"], k)
+    printed = _tutorial_printed_frame()     # the quoted DataFrame: 6 decimals, so half a unit of 1e-6
+    assert [p["deputy"] for p in printed] == [g["deputy"] for g in got]
+    for g, p in zip(got, printed):
+        assert set(p) == set(g), g["deputy"]
+        for k in set(p) - {"deputy", "design"}:
+            assert g[k] == pytest.approx(p[k], abs=5e-7), (g["deputy"], k)
