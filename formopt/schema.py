@@ -157,6 +157,9 @@ FIELDS: tuple[Field, ...] = (
     F("design.impulses.every_orbits", "chief orbits", "-", "> 0 (fractions allowed: 0.5 = two phases per orbit); not "
       "with count / times_orbits / free_times", "periodic schedule: impulses at offset, offset + every, ... < horizon"),
     F("design.impulses.offset_orbits", "chief orbits", "0", ">= 0, < horizon", "time of the first periodic impulse"),
+    F("design.impulses.unit", "-", "osculating", "osculating | draconitic",
+      "orbit of every_orbits / offset_orbits: the osculating period at the epoch, or the chief's mean "
+      "argument-of-latitude period in J2 truth (burns that keep their argument of latitude over the mission)"),
     F("design.requirement", "-", "(required for keeping)", "mapping", "keeping requirement"),
     F("design.requirement.type", "-", "(required)", "energy_match | no_drift | box", "requirement type"),
     F("design.requirement.tolerance_km", "km", "(required for box, or size_fraction)",

@@ -6,13 +6,16 @@ description: >
   curve over one orbit: 5.6, 11.2, 16.8, 22.4 m) on all three axes about its nominal
   projected-circular orbit (the periodic HCW curve at the chief's mean argument-of-latitude rate
   in truth). Two manoeuvre phases per orbit, a quarter orbit after the chief's nodes (every 0.5
-  orbit from 0.25: 875 impulses per deputy, in-plane and out-of-plane). The deputies at phases 90
+  draconitic period from 0.25: the burns keep their argument of latitude, 90 and 270 deg, over
+  the 30 days; 875 impulses per deputy, in-plane and out-of-plane). The deputies at phases 90
   and 270 deg have their cross-track motion from an inclination difference: differential nodal
   precession (d(RAAN rate)/di = -tan(i) RAAN rate) would grow it from 1 to 3.7 km and from 2 to
   7.4 km in 30 days; out-of-plane burns hold it, and they must come away from the nodes: a
   burn at a node changes only the relative inclination, and two phases half an orbit apart
   never change the cross-track position at their own phases (HCW: sin(n T/2) = 0), where the
-  node drift shows (measured: with the burns at the nodes the 11 m box is infeasible).
+  node drift shows (measured: with the burns at the nodes the 11 m box is infeasible, and with
+  burns every 0.5 osculating period from 0.25 also, after 3 days, when the burns have slid 12 deg
+  away from 90 / 270 deg of argument of latitude).
   Engine: formopt.nlp.keeping_scp.
 body: earth_jgm2
 chief:
@@ -31,6 +34,6 @@ design:
   model: truth
   warm_start: none
   horizon_days: 30
-  impulses: {every_orbits: 0.5, offset_orbits: 0.25}
+  impulses: {every_orbits: 0.5, offset_orbits: 0.25, unit: draconitic}
   requirement: {type: box, reference: nominal, size_fraction: 0.01, samples_per_orbit: 20}
   steps_per_orbit: 200

@@ -49,6 +49,19 @@ def test_horizon_days_and_periodic_schedule():
     assert s2.requirement.from_orbits == pytest.approx(0.1)  # the box holds from the first impulse
 
 
+def test_draconitic_schedule_keeps_the_argument_of_latitude():
+    from formopt.design.keeping import chief_latitude_rate
+
+    p, s = spec_of(helix(impulses={"every_orbits": 0.5, "offset_orbits": 0.25, "unit": "draconitic"}))
+    T = p.chief.period
+    w = chief_latitude_rate(p.chief, s.horizon_orbits * T)
+    t = np.array(s.impulses.times_orbits) * T
+    np.testing.assert_allclose(np.diff(t), np.pi / w, rtol=1e-12)
+    assert t[0] == pytest.approx(0.5 * np.pi / w, rel=1e-12)
+    assert abs(np.pi / w - 0.5 * T) > 1.0  # s: not the osculating half period
+    assert "single orbital phase" in errors_of(helix(impulses={"every_orbits": 1, "unit": "draconitic"}))
+
+
 def test_one_phase_per_orbit_with_a_per_axis_box_is_refused_with_the_reason():
     msg = errors_of(helix(impulses={"every_orbits": 1}))
     assert "design.requirement.tolerance_km" in msg and "single orbital phase" in msg and "J2" in msg

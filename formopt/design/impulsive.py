@@ -42,7 +42,7 @@ def parse(c, raw: dict, spec, ctx, kind) -> None:
     for k in SHOOTING_ONLY:
         if k in raw:
             c.add(f"{P}.{k}", f"only used by type shooting, not {spec.type}")
-    spec.impulses = _parse_plan(c, raw, spec.horizon_orbits)
+    spec.impulses = _parse_plan(c, raw, spec.horizon_orbits, ctx.problem.chief if ctx.problem is not None else None)
     kind.parse_requirement(c, raw, spec, ctx)
     _parse_targets(c, raw, spec, ctx.names)
     kind.check_targets(c, spec, ctx)
@@ -52,7 +52,7 @@ def parse(c, raw: dict, spec, ctx, kind) -> None:
         c.add(f"{P}.verify_orbits", "only used by type shooting (keeping / reconfiguration verify the horizon)")
 
 
-def _parse_plan(c, raw: dict, H: float) -> Optional[ImpulsePlan]:
+def _parse_plan(c, raw: dict, H: float, chief=None) -> Optional[ImpulsePlan]:
     P = "design"
     imp = raw.get("impulses")
     if imp is None:
@@ -62,9 +62,10 @@ def _parse_plan(c, raw: dict, H: float) -> Optional[ImpulsePlan]:
         c.add(f"{P}.impulses", f"expected a mapping, got {type(imp).__name__}")
         return None
     Q = f"{P}.impulses"
-    c.unknown(imp, {"count", "times_orbits", "free_times", "window_orbits", "min_gap_orbits", "every_orbits", "offset_orbits"}, Q)
-    if "every_orbits" in imp or "offset_orbits" in imp:
-        return _parse_periodic(c, imp, Q, H)
+    c.unknown(imp, {"count", "times_orbits", "free_times", "window_orbits", "min_gap_orbits", "every_orbits", "offset_orbits",
+                    "unit"}, Q)
+    if "every_orbits" in imp or "offset_orbits" in imp or "unit" in imp:
+        return _parse_periodic(c, imp, Q, H, chief)
     if "count" not in imp:
         c.add(f"{Q}.count", "missing")
     count = c.integer(imp, "count", Q, lo=1, hi=MAX_IMPULSES)
@@ -107,9 +108,13 @@ def periodic_times(every: float, offset: float, H: float) -> list:
     return [offset + k * every for k in range(max(n, 0)) if offset + k * every < H - 1e-9]
 
 
-def _parse_periodic(c, imp: dict, Q: str, H: float) -> Optional[ImpulsePlan]:
-    """``{every_orbits: k, offset_orbits: o}``: impulses at o, o + k, o + 2k, ... < horizon (k > 0,
-    fractions allowed: 0.5 = two manoeuvre phases per orbit)."""
+def _parse_periodic(c, imp: dict, Q: str, H: float, chief=None) -> Optional[ImpulsePlan]:
+    """``{every_orbits: k, offset_orbits: o, unit}``: impulses at o, o + k, o + 2k, ... < horizon
+    (k > 0, fractions allowed: 0.5 = two manoeuvre phases per orbit). ``unit: osculating`` (the
+    default): k and o in the chief's osculating periods at the epoch, formopt's orbit; ``unit:
+    draconitic``: in the chief's mean argument-of-latitude periods in J2 truth (the burns keep
+    their argument of latitude over the mission instead of sliding by 1 - T_drac / T per orbit:
+    12 deg in 3 days for the 7078 km SSO chief), converted to osculating orbits here."""
     for k in ("count", "times_orbits", "free_times", "window_orbits", "min_gap_orbits"):
         if k in imp:
             c.add(f"{Q}.{k}", "not with every_orbits (a periodic schedule: its count follows from the horizon)")
@@ -118,8 +123,15 @@ def _parse_periodic(c, imp: dict, Q: str, H: float) -> Optional[ImpulsePlan]:
         return None
     every = c.number(imp, "every_orbits", Q, lo=0.0, lo_open=True)
     offset = c.number(imp, "offset_orbits", Q, lo=0.0, default=0.0)
-    if every is None or offset is None:
+    unit = c.choice(imp, "unit", Q, ("osculating", "draconitic"), "osculating")
+    if every is None or offset is None or unit is None:
         return None
+    every_given = every
+    if unit == "draconitic" and chief is not None:
+        from .keeping import chief_latitude_rate
+
+        ratio = 2.0 * np.pi / chief_latitude_rate(chief, H * chief.period) / chief.period
+        every, offset = every * ratio, offset * ratio
     if offset >= H:
         c.add(f"{Q}.offset_orbits", f"expected < horizon_orbits = {H:g}, got {offset:g}")
         return None
@@ -128,7 +140,8 @@ def _parse_periodic(c, imp: dict, Q: str, H: float) -> Optional[ImpulsePlan]:
         c.add(f"{Q}.every_orbits", f"{n_est:.6g} impulses over the horizon: at most {MAX_SCP_IMPULSES} (MAX_SCP_IMPULSES)")
         return None
     times = periodic_times(every, offset, H)
-    return ImpulsePlan(count=len(times), times_orbits=times, every_orbits=float(every), offset_orbits=float(offset))
+    return ImpulsePlan(count=len(times), times_orbits=times, every_orbits=float(every), offset_orbits=float(offset),
+                       unit=unit, every_given=float(every_given))
 
 
 def _parse_targets(c, raw: dict, spec, names: list) -> None:

@@ -144,9 +144,10 @@ def parse_requirement(c, raw: dict, spec, ctx) -> None:
         plan = spec.impulses
         per_axis = r.size_fraction is not None or np.ndim(r.tolerance_km) == 1
         if plan is not None and plan.every_orbits is not None:
-            if per_axis and abs(plan.every_orbits - round(plan.every_orbits)) < 1e-9:
+            k_given = plan.every_given if plan.every_given is not None else plan.every_orbits
+            if per_axis and abs(k_given - round(k_given)) < 1e-9:
                 c.add(f"{Q}.tolerance_km", f"a per-axis box cannot be kept with impulses at a single orbital phase "
-                                           f"(every_orbits = {plan.every_orbits:g}): an impulse does not change the radial "
+                                           f"(every_orbits = {k_given:g}): an impulse does not change the radial "
                                            f"and cross-track position at its own phase one orbit later, and J2 moves the "
                                            f"radial position about a metre per orbit in LEO; use two phases per orbit "
                                            f"(every_orbits: 0.5) or a scalar tolerance_km (3-D distance)")

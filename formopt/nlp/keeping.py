@@ -100,6 +100,8 @@ class ImpulsePlan:
     min_gap_orbits: float = 0.0
     every_orbits: Optional[float] = None   # periodic schedule (times_orbits filled in: offset, offset + every, ... < horizon)
     offset_orbits: float = 0.0
+    unit: str = "osculating"               # periodic schedule given in osculating or draconitic periods (converted)
+    every_given: Optional[float] = None    # every_orbits as given, in its unit
 
 
 @dataclass

@@ -615,9 +615,11 @@ class KeepingSCP:
         P = sp.csc_matrix((nw, nw))
         st = clarabel.DefaultSettings()
         st.verbose = False
-        st.tol_gap_abs = st.tol_gap_rel = 1e-12
-        st.tol_feas = 1e-12
-        st.tol_ktratio = 1e-10
+        import os
+        if not os.environ.get("SCP_CLARABEL_DEFAULT_TOL"):
+            st.tol_gap_abs = st.tol_gap_rel = 1e-12
+            st.tol_feas = 1e-12
+            st.tol_ktratio = 1e-10
         st.max_iter = 500
         solver = clarabel.DefaultSolver(P, q, A, b, cones, st)
         t_build = time.perf_counter() - t_b
