@@ -8,7 +8,7 @@ warm start of a model is the method with the smallest geometric-mean |drift| ove
 model applies to (circular-chief models: the circular chiefs only); methods that refuse a state or whose
 model diverges count as failures for that case and cannot be chosen unless every method fails.
 
-    python bench/warm_start_table.py [--orbits 10] [--markdown notes/warm_start.md]
+    python bench/warm_start_table.py [--orbits 10] [--models truth ...] [--markdown FILE]
 
 Prints one table per model (geometric mean, median and max |drift| in m/orbit, failures) and the chosen default.
 """
@@ -61,10 +61,10 @@ def drift(model_name: str, chief: Chief, x: np.ndarray, orbits: float) -> float:
     return float(d)
 
 
-def run(orbits: float) -> dict:
+def run(orbits: float, models=None) -> dict:
     body = load_body()
     table = {}
-    for model_name in NLP_MODELS:
+    for model_name in models or NLP_MODELS:
         circ_only = get_model(model_name).circular_chief
         rows = {m: [] for m in METHODS}
         fails = {m: 0 for m in METHODS}
@@ -113,9 +113,10 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--orbits", type=float, default=10.0)
     ap.add_argument("--markdown", help="also write the tables to this file")
+    ap.add_argument("--models", nargs="+", choices=NLP_MODELS, help="only these models (default: every NLP model)")
     a = ap.parse_args(argv)
     t0 = time.perf_counter()
-    table = run(a.orbits)
+    table = run(a.orbits, a.models)
     text = markdown(table, a.orbits)
     print(text)
     print({m: choose(s) for m, s in table.items()})

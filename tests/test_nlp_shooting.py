@@ -149,14 +149,16 @@ def test_ginn_deputies_truth_shooting_removes_drift():
     for d in doc["deputies"]:
         assert d["truth"]["verify_orbits"] == 30
         assert abs(d["truth"]["along_track_drift_m_per_orbit"]) < 0.05
-        # the analytical warm start (the truth default, sengupta) flown in truth on its own: tens of
-        # m/orbit (deputy 1 -97.5, deputy 2 +121.9), far outside the 5 cm/orbit the design meets
+        # the analytical warm start (the truth default, j2_drift_free: the mean-element drift-free
+        # condition) flown in truth on its own: -0.29 / +0.61 m/orbit for these 10 km deputies (second order
+        # in the separation; sengupta, the default before it, left -97.5 / +121.9), still outside
+        # the 5 cm/orbit the design meets
         a = d["analytical"]
-        assert a["method"] == DEFAULT_WARM_START["truth"]
+        assert a["method"] == DEFAULT_WARM_START["truth"] == "j2_drift_free"
         x = apply(a["method"], problem.chief, np.asarray(d["given_lvlh"])).after
         _, ma = verify_in_truth(problem.chief, x, 30)
         assert a["truth"]["along_track_drift_m_per_orbit"] == pytest.approx(ma["along_track_drift_m_per_orbit"], rel=1e-3)
-        assert abs(a["truth"]["along_track_drift_m_per_orbit"]) > 90.0
+        assert 0.1 < abs(a["truth"]["along_track_drift_m_per_orbit"]) < 1.0
         assert d["truth"]["passed"] and not a["truth"]["passed"]
         assert d["initial_lvlh"][:3] == pytest.approx(d["given_lvlh"][:3], abs=0)  # positions held
     # about -8.6 mm/s along-track for deputy 1 (the HCW ICs carry too much along-track speed)
@@ -174,7 +176,8 @@ def test_ginn_deputies_truth_shooting_removes_drift():
     # fly and the truth check both run the fast truth propagator (formopt.flight, formopt.truth_check):
     # the same 30-orbit flight, the same drift (measured 0.0 apart; was 1.3e-4 m/orbit with cvodes flights)
     assert fl.propagation_method.startswith("sc")
-    assert drift == pytest.approx(d["truth"]["along_track_drift_m_per_orbit"], rel=1e-9, abs=1e-12)
+    # (to 1e-9 m/orbit: the two start states agree to 1e-12 km, i.e. the flights to ~1e-12 km/orbit)
+    assert drift == pytest.approx(d["truth"]["along_track_drift_m_per_orbit"], rel=1e-9, abs=1e-9)
     # one NLP build reused for both deputies and for the cold-start comparison
     assert doc["solver"]["solves"] == 2
     assert len(doc["warm_start_comparison"]) == 2

@@ -50,7 +50,7 @@ class ModelEntry:
 
 # Adding a model: its module (a builder returning a Model with its capabilities declared) and one line here.
 REGISTRY: dict[str, ModelEntry] = {
-    "truth": ModelEntry("truth", "build", 200, "sengupta", options=("rate",)),
+    "truth": ModelEntry("truth", "build", 200, "j2_drift_free", options=("rate",)),
     "nonlinear": ModelEntry("nonlinear", "build", 400, "energy"),
     "hcw": ModelEntry("hcw", "build_hcw", 100, "hcw"),
     "hcw2": ModelEntry("hcw", "build_hcw2", 100, "vaddi"),
