@@ -40,7 +40,7 @@ def sweep_dict(n_cases: int) -> dict:
         "monte_carlo": {"n": max(1, n_cases // n_e), "seed": 1, "perturb": {"deputies[0].th_geometry.rho1": {"normal": 0.02}}},
         "task": "correct",
         "options": {"method": "sengupta", "verify_orbits": 1, "verify_models": ["truth"]},
-        "metrics": {"drift_pct": "deputies[0].verify.truth.drift_index_th_nominal_pct", "dv_mps": "deputies[0].dv_mps"},
+        "metrics": {"drift_pct": "deputies[0].verify.truth.drift_index_th_nominal_pct", "dv_mps": "deputies[0].dv_norm_mps"},
     }
 
 

@@ -516,7 +516,7 @@ def default_metrics(task: str, options: dict, deputies: list[str]) -> dict:
             out[f"{pre}drift_m_per_orbit"] = f"deputies[{k}].metrics.along_track_drift_m_per_orbit"
             out[f"{pre}drift_index_pct"] = f"deputies[{k}].metrics.drift_index_pct"
         elif task == "correct":
-            out[f"{pre}dv_mps"] = f"deputies[{k}].dv_mps"
+            out[f"{pre}dv_mps"] = f"deputies[{k}].dv_norm_mps"
             if options.get("verify_orbits"):
                 out[f"{pre}truth_drift_m_per_orbit"] = f"deputies[{k}].verify.truth.along_track_drift_m_per_orbit"
                 out[f"{pre}truth_drift_index_pct"] = f"deputies[{k}].verify.truth.drift_index_pct"

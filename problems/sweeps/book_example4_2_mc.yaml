@@ -19,8 +19,8 @@ monte_carlo:
 task: correct
 options: {method: energy, at_orbits: 1}
 metrics:
-  dv: deputies[0].dv_norm
+  dv: deputies[0].dv_norm_mps
   energy_mismatch_after: deputies[0].predicted.energy_mismatch_after
 plots:
-  - {x: dv, y: dv, title: "Book Ex. 4.2 Monte Carlo: optimal single-impulse |dv| after one orbit (normalized)"}
+  - {x: dv, y: dv, title: "Book Ex. 4.2 Monte Carlo: optimal single-impulse |dv| after one orbit (1e-3 normalized units)"}
   - {x: "deputies[0].lvlh.r_km[0]", y: dv, title: "|dv| against the radial position (nominal -0.011266)"}

@@ -19,7 +19,7 @@ metrics:
   drift_index_pct: deputies[0].verify.truth.drift_index_th_nominal_pct
   drift_index_uncorrected_pct: deputies[0].verify.truth.before.drift_index_th_nominal_pct
   drift_m_per_orbit: deputies[0].verify.truth.along_track_drift_m_per_orbit
-  dv_mps: deputies[0].dv_mps
+  dv_mps: deputies[0].dv_norm_mps
 plots:
   - {x: "deputies[0].th_geometry.rho0_km", y: drift_index_pct, series: chief.elements.e, logy: true, hline: 1.0,
      title: "Sengupta Fig. 8: drift index (Eq. 50) after 10 periods, corrected ICs (Eq. 40)"}
