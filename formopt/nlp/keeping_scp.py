@@ -66,6 +66,7 @@ DEFECT_TOL_KM = 1e-9
 DV_RTOL = 1e-6
 MAX_ITER = 30
 EXPAND_MAX_STEPS = 400  # segments of at most this many RK4 steps are expanded to SX
+PROX = 1e-3  # proximal weight of the Clarabel subproblem (scaled dv units; see KeepingSCP._clarabel)
 AXES = ("radial", "along_track", "cross_track")
 
 
@@ -547,7 +548,7 @@ class KeepingSCP:
         G = ca.vertcat(*g)
         f = ca.sum1(sg)
         t_b = time.perf_counter()
-        opts = {"print_time": False, "ipopt": {"print_level": int(__import__("os").environ.get("SCP_IPOPT_PRINT", "0")), "sb": "yes", "tol": 1e-11, "acceptable_tol": 1e-9,
+        opts = {"print_time": False, "ipopt": {"print_level": 0, "sb": "yes", "tol": 1e-11, "acceptable_tol": 1e-9,
                                                 "max_iter": 3000, "mu_strategy": "adaptive",
                                                 "jac_d_constant": "no", "hessian_constant": "no"}}
         solver = ca.nlpsol("scp_sub", "ipopt", {"x": w, "f": f, "g": G}, opts)
@@ -612,14 +613,19 @@ class KeepingSCP:
         b = np.concatenate(rhs)
         q = np.zeros(nw)
         q[nz : nz + K] = 1.0
-        P = sp.csc_matrix((nw, nw))
+        # proximal term PROX / 2 |z - z_bar|^2 (z = dv / (n L)): the minimum-Δv optimum of many
+        # impulses is often not unique (Δv can move between impulses at the same total), and an
+        # unregularized subproblem returned another optimum every iteration, so the node
+        # defects stalled at 1.2e-9 km (the LEO cluster's 1 km deputy); the term vanishes at the
+        # fixed point, which is a KKT point of the problem without it
+        zbar = self._zbar
+        P = sp.csc_matrix((np.full(nz, PROX), (np.arange(nz), np.arange(nz))), shape=(nw, nw))
+        q[:nz] -= PROX * zbar
         st = clarabel.DefaultSettings()
         st.verbose = False
-        import os
-        if not os.environ.get("SCP_CLARABEL_DEFAULT_TOL"):
-            st.tol_gap_abs = st.tol_gap_rel = 1e-12
-            st.tol_feas = 1e-12
-            st.tol_ktratio = 1e-10
+        st.tol_gap_abs = st.tol_gap_rel = 1e-12
+        st.tol_feas = 1e-12
+        st.tol_ktratio = 1e-10
         st.max_iter = 500
         solver = clarabel.DefaultSolver(P, q, A, b, cones, st)
         t_build = time.perf_counter() - t_b
@@ -712,6 +718,7 @@ class KeepingSCP:
             z_warm[3 * K : 4 * K] = np.linalg.norm(dv, axis=1) / self.vs + 1e-6
             if last_x is not None:
                 z_warm[3 * K : 4 * K] = last_x[3 * K : 4 * K]
+            self._zbar = (dv / self.vs).ravel()
             dv_new, dx, last_x, info = self._subproblem(nodes, dv, ev, ref, eps, hterm, z_warm)
             n_sub += info["iterations"]
             timings["subproblem_build"] += info["build_s"]
