@@ -29,6 +29,7 @@ PUBLIC_MODULES = (
     "formopt",
     "formopt.api",            # typed problem objects and calls (Chief, Deputy, Problem, solve, ...)
     "formopt.refly",          # formopt.verify(result.json): a result flown again in truth
+    "formopt.results",        # SCHEMA_VERSION, dv_text, ResultDocument (typed result documents)
     "formopt.problem",        # YAML problem files -> parsed problems
     "formopt.constants",      # central bodies (mu, Re, J2), limits, ConfigError
     "formopt.elements",       # orbital elements <-> ECI, Kepler's equation, the Chief
