@@ -231,9 +231,8 @@ def test_api_and_yaml_cli_path_agree_fast(tmp_path):
     assert cli["deputies"][0]["initial_lvlh"] == res.to_dict()["deputies"][0]["initial_lvlh"]
 
 
-@pytest.mark.slow
 def test_mission_study_example_runs(tmp_path):
-    """examples/api_mission_study.py end to end (~30 s): corrections, truth shooting, keeping with an
+    """examples/api_mission_study.py end to end (~25 s, in the default run: issue 13's script): corrections, truth shooting, keeping with an
     injection error, table, size sweep and plot, and the YAML + CLI path to 1e-9."""
     run = subprocess.run([sys.executable, str(ROOT / "examples" / "api_mission_study.py"), str(tmp_path), "--sizes", "0.2", "5"],
                          capture_output=True, text=True, timeout=600)
