@@ -87,7 +87,11 @@ CHIEF = {"type": "object", "required": ["a_km", "e", "period_s"],
 REQUIREMENT = {"type": "object", "required": ["type"],
                "description": "impulsive designs: the requirement the truth check judged (keeping: energy_match | "
                               "no_drift | box; reconfiguration)",
-               "properties": {"type": {"type": "string"}, "tolerance_km": NUM, "samples_per_orbit": {"type": ["integer", "null"]},
+               "properties": {"type": {"type": "string"},
+                              "tolerance_km": {"description": "box: one number (all axes: the 3-D distance) or "
+                                                              "[radial, along-track, cross-track] km",
+                                               "anyOf": [NUM, VEC(3)]},
+                              "samples_per_orbit": {"type": ["integer", "null"]},
                               "from_orbits": NUM, "drift_orbits": {"type": ["integer", "null"]}}}
 SOLVE = {
     "$schema": "https://json-schema.org/draft/2020-12/schema", "title": "formopt solve result.json",
