@@ -15,7 +15,9 @@ description: >
   never change the cross-track position at their own phases (HCW: sin(n T/2) = 0), where the
   node drift shows (measured: with the burns at the nodes the 11 m box is infeasible, and with
   burns every 0.5 osculating period from 0.25 also, after 3 days, when the burns have slid 12 deg
-  away from 90 / 270 deg of argument of latitude).
+  away from 90 / 270 deg of argument of latitude). Box samples: 100 per orbit, the truth
+  flight's own sampling, so that the box holds in truth at every flown sample (with 20 per orbit
+  the truth errors went up to 1.5 % of the box beyond it between the samples).
   Engine: formopt.nlp.keeping_scp.
 body: earth_jgm2
 chief:
@@ -35,5 +37,5 @@ design:
   warm_start: none
   horizon_days: 30
   impulses: {every_orbits: 0.5, offset_orbits: 0.25, unit: draconitic}
-  requirement: {type: box, reference: nominal, size_fraction: 0.01, samples_per_orbit: 20}
+  requirement: {type: box, reference: nominal, size_fraction: 0.01, samples_per_orbit: 100}
   steps_per_orbit: 200

@@ -45,7 +45,12 @@ def test_leo_cluster_kept_30_days_in_one_percent_boxes():
         _inside_box(dep)
         tol = dep["tolerance_km"]["radial"]
         assert tol == pytest.approx(0.01 * sizes[dep["name"]] * 1.118034, rel=1e-3)  # 1 % of max |r| = 1.118 rho
+        # box samples = the truth flight's samples: inside the box in truth (measured: to 6e-6 of it)
+        assert max(dep["truth"]["max_box_error_km"][a] for a in AXES) <= tol * (1 + 1e-4)
         assert dep["lower_bound"]["dv_mps"] <= dep["total_dv_mps"]
+    dv = {dep["name"]: dep["total_dv_mps"] for dep in d["deputies"]}
+    assert dv == pytest.approx({"pco0.5km_a0": 0.2148, "pco1km_a90": 3.8567, "pco1.5km_a180": 0.6441, "pco2km_a270": 7.7147},
+                               rel=1e-3)
 
 
 def test_heo_pair_kept_30_days_radial_oscillation_bounded():
