@@ -29,12 +29,23 @@ enter an NLP symbolically:
    (n . p >= d implies |p| >= d); a fixed reference direction keeps the first iterations
    feasible when the uncontrolled first iterate has drifted far (measured: the 90-day helix's
    first subproblem was infeasible with the iterate's directions);
-   objective sum_k ||dv_k|| with the smooth epigraph of :mod:`formopt.nlp.keeping`
-   (sigma_k >= sqrt(dv_k^2 + eps^2) - eps), solved by Ipopt (convex: one KKT point).
-4. Re-linearize about the new nodes and impulses until the node defects |E_k - x_k+1| are
-   below ``defect_tol_km`` (1e-9 km) and the total Δv changed by less than ``dv_rtol`` (1e-6
-   relative). eps: 1e-3 of the warm start's mean impulse in the first subproblem, then
-   1e-8 of the current mean impulse (bias <= 1e-8 of the total).
+   objective sum_k ||dv_k||: a second-order cone program, solved by Clarabel with the norms
+   exact ((sigma_k, dv_k) in SOC(4)) and a proximal term 1e-3 / 2 |z - z_bar|^2 (z = dv / (n L);
+   it vanishes at the fixed point and picks one optimum where the minimum-Δv distribution over
+   many impulses is not unique); without clarabel installed, Ipopt on the smooth epigraph of
+   :mod:`formopt.nlp.keeping` (sigma_k >= sqrt(dv_k^2 + eps^2) - eps; eps 1e-3 of the warm
+   start's mean impulse in the first subproblem, then 1e-8 of the current mean impulse).
+4. Re-linearize about the new nodes and impulses (the nodes updated by the linearized defect
+   recursion) until the node defects |E_k - x_k+1| are below ``defect_tol_km`` (1e-9 km) and
+   the total Δv changed by less than ``dv_rtol`` (1e-6 relative).
+
+Flows: ``rk4`` (the segment values and Jacobians from the RK4 segments: the full NLP's discrete
+map, used for the equivalence tests and for models without a chief ECI state) and ``truth`` (the
+truth model: segment values from the truth flight's own arc map, formopt.flight.coast_rows, the
+compiled order-10 Stoermer-Cowell propagator with the steps per sample formopt.flight.fly's error
+control starts from; Jacobians from the RK4 segments; the chief's nodes from one chief-only pass
+over the same arcs). RK4 at 200 steps/orbit is 1.1e-7 km off per half-orbit arc, which open loop
+over 60 days took the helix outside its box in truth (notes/long_keeping.md).
 
 The fixed point satisfies the discrete dynamics exactly (defects) and the KKT conditions of the
 full NLP with the exact constraint Jacobian (the Hessian of the Lagrangian is only needed for
