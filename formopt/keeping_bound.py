@@ -123,6 +123,23 @@ def keeping_rate_lower_bound(chief: Chief, x_lvlh, horizon_s: float, tolerance_k
             "variant": VARIANT, "horizon_s": float(horizon_s)}
 
 
+def bound_report(chief: Chief, x_ref_lvlh, horizon_s: float, tolerance_km, dv_opt_kms: float, rate: str = "exact") -> dict:
+    """The result.json block of a keeping design: the bound of :func:`keeping_rate_lower_bound`
+    for the reference state ``x_ref_lvlh`` (the box's reference at the epoch) and the box
+    ``tolerance_km`` (a number, a mapping or [radial, along-track, cross-track] km), with the
+    optimized total ``dv_opt_kms`` over the same horizon against it. Keys: dv_per_year_mps (the
+    asymptote), dv_per_year_in_box_mps, dv_mps (over the horizon), ratio (optimized / bound over the
+    horizon; None when the bound is 0: the box absorbs the drift), node_drift_rate_per_s, variant."""
+    tol = tolerance_km
+    if tol is not None and not isinstance(tol, dict) and np.ndim(tol) == 1:
+        tol = dict(zip(("radial", "along_track", "cross_track"), (float(v) for v in tol)))
+    b = keeping_rate_lower_bound(chief, x_ref_lvlh, horizon_s, tol, rate)
+    ratio = float(dv_opt_kms) / b["dv_kms"] if b["dv_kms"] > 0 else None
+    return {"dv_per_year_mps": float(b["dv_per_year_mps"]), "dv_per_year_in_box_mps": float(b["dv_per_year_in_box_mps"]),
+            "dv_mps": float(b["dv_mps"]), "ratio": ratio, "node_drift_rate_per_s": float(b["node_drift_rate_per_s"]),
+            "variant": VARIANT}
+
+
 def mean_node_offset(chief_eci: np.ndarray, deputy_eci: np.ndarray, body) -> np.ndarray:
     """δi_y = sin(i_c) (Ω_d - Ω_c) of MEAN elements along a trajectory: ``chief_eci`` and
     ``deputy_eci`` (N, 6) ECI states (km, km/s); returns (N,) (dimensionless). The evidence for
@@ -136,4 +153,4 @@ def mean_node_offset(chief_eci: np.ndarray, deputy_eci: np.ndarray, body) -> np.
     return out
 
 
-__all__ = ["keeping_rate_lower_bound", "node_drift_rate", "mean_node_offset", "YEAR_S", "VARIANT"]
+__all__ = ["keeping_rate_lower_bound", "bound_report", "node_drift_rate", "mean_node_offset", "YEAR_S", "VARIANT"]

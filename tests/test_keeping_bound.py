@@ -91,3 +91,35 @@ def test_node_drift_rate_closed_form_circular():
     n = np.sqrt(body.mu / a**3)
     want = np.sin(i_c) * 1.5 * body.j2 * (body.re / a) ** 2 * n * (np.cos(i_c) - np.cos(i_d))
     assert node_drift_rate(a, 0.0, i_c, 0.0, i_d, body) == pytest.approx(want, rel=1e-12)
+
+
+def test_bound_report_tolerance_forms_agree(cluster):
+    from formopt.keeping_bound import bound_report
+
+    ch, d = cluster.chief, cluster.deputies[1]
+    a = bound_report(ch, d.lvlh, 30 * DAY, (0.01, 0.01, 0.01), 0.004)
+    b = bound_report(ch, d.lvlh, 30 * DAY, {"radial": 0.01, "along_track": 0.01, "cross_track": 0.01}, 0.004)
+    assert a == b and a["ratio"] == pytest.approx(0.004 / (a["dv_mps"] * 1e-3), rel=1e-12)
+    assert bound_report(ch, cluster.deputies[0].lvlh, 1 * DAY, 10.0, 0.001)["ratio"] is None   # the box absorbs it
+
+
+def test_optimized_keeping_is_above_the_bound():
+    """The LEO cluster's phase-90 deputy (cross-track motion from an inclination difference) kept
+    one day in its 1 % box on the scp engine: every result carries the J2 bound and the optimized
+    Δv over the horizon is above it (measured 0.1150 against 0.1003 m/s: 1.147; over 30 days
+    3.857 against 3.78 m/s: the bound is tight, out-of-plane burns pay for the node drift)."""
+    import yaml
+
+    from formopt.design import solve_problem
+    from formopt.problem import problem_from_mapping
+
+    raw = yaml.safe_load(open("problems/leo_cluster_keeping_30d.yaml"))
+    raw["deputies"] = [d for d in raw["deputies"] if d["name"] == "pco1km_a90"]
+    raw["design"]["horizon_days"] = 1
+    doc = solve_problem(problem_from_mapping(raw)).to_dict()
+    assert doc["status"] == "ok", doc["failures"]
+    dep = doc["deputies"][0]
+    lb = dep["dv_per_year_lower_bound"]
+    assert lb["variant"] == "j2_node_drift" and lb["dv_mps"] > 0.1          # 0.2 m/s of node drift in a day
+    assert 1.0 <= lb["ratio"] < 1.3
+    assert lb["ratio"] == pytest.approx(dep["total_dv_mps"] / lb["dv_mps"], rel=1e-12)

@@ -595,6 +595,12 @@ def solve_scp(problem: Problem, spec, progress, options):
         x_to = bound_target(maps, d.lvlh, imps, tgt)
         entry.lower_bound = impulsive.lower_bound(problem, spec, sys.modules[__name__], d.lvlh, x_to, out.total_dv_kms)
         entry.keeping = keeping_block(problem, spec, out, ref, req_d, H, T)
+        if not maps.keplerian:   # J2's differential nodal drift: the Δv per time no keeping can beat
+            from ..keeping_bound import bound_report
+
+            x_ref = np.asarray(tgt if (req.reference == "target" and tgt is not None) else d.lvlh, float)
+            entry.keeping["dv_per_year_lower_bound"] = bound_report(
+                chief, x_ref, H * T, req_d.tolerance_km if req.type == "box" else None, out.total_dv_kms, problem.frame_rate)
         res.deputies.append(entry)
     res.warm_start_used = sorted(used)
     res.build_s = build
