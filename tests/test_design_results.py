@@ -9,7 +9,14 @@ estimate ~1e-9 km) instead of cvodes, which moved them by at most 4e-5 relative 
 (measured on these five problems) and names another ``propagation_method`` /
 ``integration_error_km``. There the numbers are compared to rtol 1e-4 / atol 1e-6 (km, m/orbit,
 m/s) and the propagator's name and estimate are not compared; everything the design computes
-(the NLP optimum, impulses, dv, iterations, lower bounds, the keys) to rtol 1e-9 / atol 1e-10."""
+(the NLP optimum, impulses, dv, iterations, lower bounds, the keys) to rtol 1e-9 / atol 1e-10.
+
+keeping_box_hcw.json was written again on 2026-12-18 (after 0ead35f): the box rows of
+ImpulsiveNLP are now scaled by the tolerance, where Ipopt's bound relaxation (1e-8 of
+max(1, |bound|)) had let the old optimum sit 3e-5 of the tolerance outside the box; the optimum
+moved +1.4e-6 relative (0.0268173897 -> 0.0268174262 m/s, notes/long_keeping.md), the two
+smoothing stages take 21 + 20 iterations (were 14 + 13) and the single-impulse alternative,
+infeasible either way, now stops at Maximum_Iterations_Exceeded."""
 import json
 import math
 from pathlib import Path
