@@ -8,7 +8,8 @@ Exit codes: 0 success; 1 a run that failed (Ipopt failure, failed truth check; f
 a case that did not end ok); 130 a sweep interrupted (resumable); 2 bad input
 (malformed problem file, wrong units or values, unknown model or method): one line on stderr
 naming the field. With ``--out DIR`` a command writes ``result.json``, the figures
-(``orbit.png``, ``errors.png``, ``dv.png`` for solve/compare; not with ``--no-plots``) and
+(``orbit.png``, ``errors.png``, ``dv.png`` for solve/compare, and ``box_errors.png``,
+``dv_timeline.png`` for keeping; not with ``--no-plots``) and
 ``summary.md``, atomically: all files or none.
 """
 from __future__ import annotations
@@ -410,6 +411,7 @@ def _solve_figures(problem: Problem, res: dict, strategies: list) -> dict:
     if errs:
         figs["errors.png"] = lambda p: plots.errors_figure(
             p, errs, title + ": truth position after the last impulse minus its first orbit (closed) repeated")
+    figs.update(plots.keeping_figures(res, title))  # box_errors.png, dv_timeline.png ({} otherwise)
     return figs
 
 
@@ -442,17 +444,88 @@ def _strategies(res: dict) -> list:
     return out
 
 
-def _solve_lines(out: Terminal, res: dict) -> None:
+MAX_IMPULSE_LINES = 20  # a deputy with more impulses prints its SHOWN_IMPULSES largest, then a count of the rest
+SHOWN_IMPULSES = 5
+AXIS_NAMES = {"radial": "radial", "along_track": "along-track", "cross_track": "cross-track"}
+
+
+def _solver_label(s: dict) -> str:
+    """The solver summary's own name (an Ipopt config, or ``scp (clarabel subproblems)``)."""
+    return str(s.get("name") or "solver")
+
+
+def _shown_impulses(imps: list) -> tuple[list, int]:
+    """All impulses when there are at most MAX_IMPULSE_LINES; else the SHOWN_IMPULSES largest in |dv|
+    (in time order) and how many are left out."""
+    if len(imps) <= MAX_IMPULSE_LINES:
+        return list(imps), 0
+    norms = [float(np.linalg.norm(i["dv_mps"])) for i in imps]
+    keep = sorted(sorted(range(len(imps)), key=lambda k: -norms[k])[:SHOWN_IMPULSES])
+    return [imps[k] for k in keep], len(imps) - len(keep)
+
+
+def _m(km) -> str:
+    return f"{fmt(1e3 * km, '.4g')} m" if km is not None else "-"
+
+
+def _box_lines(d: dict) -> list:
+    """The truth box error per axis against the box (a per-axis box: half-sizes; a scalar one:
+    the 3-D distance), for a keeping deputy flown in truth."""
+    t = d.get("truth") or {}
+    mx = t.get("max_box_error_km")
+    if not isinstance(mx, dict):
+        return []
+    tol = d.get("tolerance_km", (t.get("requirement_residual") or {}).get("tolerance_km"))
+    if isinstance(tol, dict):
+        parts = [f"{AXIS_NAMES.get(a, a)} {_m(v)} of {_m(tol.get(a))}" for a, v in mx.items()]
+        return ["  truth max box error per axis: " + ", ".join(parts)]
+    parts = [f"{AXIS_NAMES.get(a, a)} {_m(v)}" for a, v in mx.items()]
+    dist = (t.get("requirement_residual") or {}).get("box_max_error_km")
+    return ["  truth max box error per axis: " + ", ".join(parts)
+            + (f"; 3-D {_m(dist)} of {_m(tol)}" if tol is not None and dist is not None else "")]
+
+
+def _long_keeping_lines(d: dict, min_rn_km: Optional[float] = None) -> list:
+    """A long-keeping deputy (formopt.design.keeping.keeping_block): Δv per year and the J2 lower
+    bound (formopt.keeping_bound), the truth box error per axis, the flown separations."""
+    lines = []
+    if d.get("dv_per_year_mps") is not None:
+        line = f"  dv per year {dv_text(d['dv_per_year_mps'])}"
+        lb = d.get("dv_per_year_lower_bound")
+        if isinstance(lb, dict) and lb.get("dv_per_year_mps") is not None:
+            r = lb.get("ratio")
+            gap = (f"optimized / bound {fmt(r, '.4g')}" if r is not None
+                   else f"optimized / bound n/a: the bound over the horizon is {dv_text(lb.get('dv_mps'))}")
+            line += f"; J2 lower bound {dv_text(lb['dv_per_year_mps'])} per year ({gap})"
+        lines.append(line)
+    lines += _box_lines(d)
+    t = d.get("truth") or {}
+    if t.get("min_rn_separation_km") is not None or t.get("min_separation_km") is not None:
+        req = f" (required >= {_m(min_rn_km)})" if min_rn_km is not None else ""
+        lines.append(f"  truth min radial/cross-track distance {_m(t.get('min_rn_separation_km'))}{req}; "
+                     f"min distance {_m(t.get('min_separation_km'))}")
+    return lines
+
+
+def _solve_lines(out: Terminal, res: dict, min_rn_km: Optional[float] = None) -> None:
+    """The solve / compare text (also summary.md's terminal output). ``min_rn_km``: the problem's
+    design.safety.min_rn_separation_km, printed beside the flown value."""
     s = res["solver"]
     out(f"{res['problem']}: {res['type']} in model {res['model']}" + (f" ({res['formulation']})" if res.get("formulation") else ""))
-    out(f"Ipopt: {s['status']}, {s['iterations']} iterations, {s['wall_s']:.3f} s over {s.get('solves', 1)} solve(s)")
+    out(f"{_solver_label(s)}: {s['status']}, {s['iterations']} iterations, {s['wall_s']:.3f} s over {s.get('solves', 1)} solve(s)")
     for d in res["deputies"]:
         t = d.get("truth", {})
         out(f"{d['name']}: total dv {dv_text(d.get('total_dv_mps'))}; truth drift "
             f"{fmt(t.get('along_track_drift_m_per_orbit'), '.4f')} m/orbit; passed: {t.get('passed')}")
         out("  initial LVLH " + " ".join(f"{v: .9e}" for v in d["initial_lvlh"]))
-        for imp in d.get("impulses", []):
+        imps = d.get("impulses", [])
+        shown, rest = _shown_impulses(imps)
+        for imp in shown:
             out(f"  impulse at t = {imp['t_s']:.3f} s: dv = {dv_text(imp['dv_mps'])}")
+        if rest:
+            out(f"  ... {rest} more (result.json): {len(imps)} impulses, the {len(shown)} largest shown")
+        for line in _long_keeping_lines(d, min_rn_km) if res.get("type") == "keeping" else []:
+            out(line)
         a = d.get("analytical")
         if a:
             out(f"  analytical ({a.get('method')}): dv {dv_text(a.get('total_dv_mps'))}; truth drift "
@@ -463,6 +536,19 @@ def _solve_lines(out: Terminal, res: dict) -> None:
     for f in res.get("failures", []):
         out(f"FAILED: {f}")
     out(f"status: {res['status']}")
+
+
+def _solver_section_name(s: dict) -> str:
+    """summary.md's Solver section: the scp engine by its own name, an Ipopt run by its config."""
+    name = _solver_label(s)
+    return name if name.startswith("scp") else f"Ipopt (config `{name}`)"
+
+
+def _min_rn_required(problem: Problem) -> Optional[float]:
+    """design.safety.min_rn_separation_km of a keeping problem (validated by parse_design), else None."""
+    sf = (problem.sections.get("design") or {}).get("safety")
+    v = sf.get("min_rn_separation_km") if isinstance(sf, dict) else None
+    return float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else None
 
 
 def _run_design(args, command: str) -> int:
@@ -479,7 +565,7 @@ def _run_design(args, command: str) -> int:
     res = (cmp["result"] if cmp else solve_problem(problem, prog)).to_dict()  # compare: + analytical_methods, comparison
     prog.done()
     out = Terminal(args.quiet)
-    _solve_lines(out, res)
+    _solve_lines(out, res, _min_rn_required(problem))
     if cmp:
         out("")
         out(cmp["text"])
@@ -487,7 +573,7 @@ def _run_design(args, command: str) -> int:
     figures = _solve_figures(problem, res, _strategies(res)) if args.out and not args.no_plots else {}
     s = res["solver"]
     sections = [("Design", f"type `{res['type']}`, model `{res['model']}`; {res.get('formulation', '')}"),
-                ("Solver", f"Ipopt ({s.get('name')}): status {s['status']}, {s['iterations']} iterations, "
+                ("Solver", f"{_solver_section_name(s)}: status {s['status']}, {s['iterations']} iterations, "
                            f"{s['wall_s']:.3f} s in {s.get('solves', 1)} solve(s)")]
     emit(args, out, problem, command, doc, figures, sections)
     if res["status"] != "ok":

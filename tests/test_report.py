@@ -121,3 +121,46 @@ def test_quiet_prints_nothing(capsys):
     assert main(["propagate", str(P / "ginn_example1.yaml"), "--orbits", "1", "--samples", "20", "-q"]) == 0
     cap = capsys.readouterr()
     assert cap.out == "" and cap.err == ""
+
+
+def _drawn(monkeypatch, draw):
+    """The figure a plots function drew (plt.close captured, the PNG still written)."""
+    import formopt.report.plots as plots
+
+    figs = []
+    monkeypatch.setattr(plots.plt, "close", figs.append)
+    draw(plots)
+    assert len(figs) == 1
+    return figs[0]
+
+
+def test_dv_figure_in_mm_per_s_below_1_m_per_s(tmp_path, monkeypatch):
+    strategies = [{"label": "ss", "dv_mps": 0.0123, "drift_m_per_orbit": 1.5},
+                  {"label": "optimized", "dv_mps": 0.00707, "optimized": True, "passed": True}]
+    fig = _drawn(monkeypatch, lambda p: p.dv_figure(tmp_path / "dv.png", strategies, "t"))
+    ax = fig.axes[0]
+    assert ax.get_ylabel() == "total Δv over all deputies [mm/s]"
+    np.testing.assert_allclose([b.get_height() for b in ax.patches], [12.3, 7.07], rtol=1e-12)
+    texts = [t.get_text() for t in ax.texts]
+    assert texts[0].startswith("12.3 mm/s\ntruth drift") and texts[1] == "7.07 mm/s\nmeets requirement"
+    np.testing.assert_allclose(ax.get_ylim()[1], 1.35 * 12.3, rtol=1e-12)
+    assert (tmp_path / "dv.png").stat().st_size > 5_000
+    strategies[0]["dv_mps"] = 1.25  # the largest >= 1 m/s: m/s
+    ax = _drawn(monkeypatch, lambda p: p.dv_figure(tmp_path / "dv2.png", strategies, "t")).axes[0]
+    assert ax.get_ylabel() == "total Δv over all deputies [m/s]"
+    np.testing.assert_allclose([b.get_height() for b in ax.patches], [1.25, 0.00707], rtol=1e-12)
+    assert [t.get_text().split("\n")[0] for t in ax.texts] == ["1.25 m/s", "7.07 mm/s"]
+
+
+def test_dv_timeline_units_follow_the_largest_value(tmp_path, monkeypatch):
+    series = [{"label": "a", "t_days": [0.0, 0.5, 1.0], "dv_mps": [0.002, 0.0005, 0.001]}]
+    a1, a2 = _drawn(monkeypatch, lambda p: p.dv_timeline_figure(tmp_path / "tl.png", series, "t")).axes
+    assert a1.get_ylabel() == "Δv per manoeuvre [mm/s]" and a2.get_ylabel() == "cumulative Δv [mm/s]"
+    np.testing.assert_allclose(a2.lines[0].get_ydata(), [0.0, 2.0, 2.5, 3.5])
+    assert a2.get_legend().get_texts()[0].get_text() == "a: 3.5 mm/s"
+    series = [{"label": "b", "t_days": [0.0, 1.0, 2.0], "dv_mps": [0.4, 0.5, 0.3]}]  # each < 1 m/s, total 1.2 m/s
+    a1, a2 = _drawn(monkeypatch, lambda p: p.dv_timeline_figure(tmp_path / "tl2.png", series, "t")).axes
+    assert a1.get_ylabel() == "Δv per manoeuvre [mm/s]" and a2.get_ylabel() == "cumulative Δv [m/s]"
+    np.testing.assert_allclose(a1.lines[0].get_ydata(), [400.0, 500.0, 300.0])
+    np.testing.assert_allclose(a2.lines[0].get_ydata(), [0.0, 0.4, 0.9, 1.2])
+    assert a2.get_legend().get_texts()[0].get_text() == "b: 1.2 m/s"

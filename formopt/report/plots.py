@@ -9,7 +9,9 @@
   flown in truth, with the box half-sizes;
 - ``dv_timeline_figure``: keeping: |Δv| of every manoeuvre on a time line and the cumulative Δv;
 - ``keeping_figures``: the two above from a solve document (``result.json``), name -> writer.
-Each function takes plain arrays and a path and writes one PNG.
+Each function takes plain arrays and a path and writes one PNG. Δv axes are in mm/s when the
+largest value is below 1 m/s (``dv_unit``); bar and legend texts are written with
+formopt.results.dv_text.
 """
 from __future__ import annotations
 
@@ -22,6 +24,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+
+from ..results import dv_text  # noqa: E402
 
 DPI = 110
 
@@ -80,18 +84,28 @@ def errors_figure(path: Path, series: Sequence[dict], title: str) -> None:
     plt.close(fig)
 
 
+def dv_unit(top_mps: float) -> tuple[str, float]:
+    """The Δv unit of a figure whose largest value is ``top_mps`` (m/s): mm/s below 1 m/s (as
+    formopt.results.dv_text writes numbers), m/s otherwise; (unit, factor from m/s)."""
+    return ("mm/s", 1e3) if np.isfinite(top_mps) and top_mps < 1.0 else ("m/s", 1.0)
+
+
 def dv_figure(path: Path, strategies: Sequence[dict], title: str) -> None:
     """strategies: [{"label", "dv_mps": float, "drift_m_per_orbit": float | None, "passed": bool | None}];
-    Δv summed over the deputies, the drift is the largest in magnitude among them."""
+    Δv summed over the deputies, the drift is the largest in magnitude among them. Bars and axis
+    in mm/s when the largest Δv is below 1 m/s (dv_unit)."""
     fig, ax = plt.subplots(figsize=(max(6.0, 1.3 * len(strategies) + 3), 5))
     labels = [textwrap.fill(s["label"], 22) for s in strategies]
-    vals = [s["dv_mps"] if s["dv_mps"] is not None else np.nan for s in strategies]
+    vals_mps = np.array([s["dv_mps"] if s["dv_mps"] is not None else np.nan for s in strategies], float)
+    top_mps = float(np.nanmax(vals_mps)) if np.any(np.isfinite(vals_mps)) else np.nan
+    unit, k = dv_unit(top_mps)
+    vals = vals_mps * k
     colors = ["tab:green" if s.get("optimized") else "tab:blue" for s in strategies]
     bars = ax.bar(range(len(vals)), vals, color=colors)
-    top = np.nanmax(vals) if np.any(np.isfinite(vals)) else 1.0
+    top = top_mps * k if np.isfinite(top_mps) else 1.0
     for b, s in zip(bars, strategies):
         d = s.get("drift_m_per_orbit")
-        txt = f"{s['dv_mps']:.4g} m/s" if s["dv_mps"] is not None else "n/a"
+        txt = dv_text(s["dv_mps"]) if s["dv_mps"] is not None else "n/a"
         if d is not None and np.isfinite(d):
             txt += f"\ntruth drift\n{d:+.3g} m/orb"
         if s.get("passed") is not None:
@@ -100,7 +114,7 @@ def dv_figure(path: Path, strategies: Sequence[dict], title: str) -> None:
         ax.text(b.get_x() + b.get_width() / 2, h + 0.02 * top, txt, ha="center", va="bottom", fontsize=8)
     ax.set_xticks(range(len(vals)))
     ax.set_xticklabels(labels, fontsize=8)
-    ax.set_ylabel("total Δv over all deputies [m/s]")
+    ax.set_ylabel(f"total Δv over all deputies [{unit}]")
     ax.set_ylim(0, 1.35 * top if top > 0 else 1.0)
     ax.grid(True, axis="y", alpha=0.3)
     ax.set_title(textwrap.fill(title, 70), fontsize=10)
@@ -137,17 +151,20 @@ def box_error_figure(path: Path, series: Sequence[dict], title: str) -> None:
 
 def dv_timeline_figure(path: Path, series: Sequence[dict], title: str) -> None:
     """series: [{"label", "t_days": (K,), "dv_mps": (K,) impulse norms}]: the manoeuvres on a time
-    line (top, mm/s) and the cumulative Δv (bottom, m/s)."""
+    line (top) and the cumulative Δv (bottom), each panel in mm/s when its largest value is below
+    1 m/s (dv_unit), else m/s; the legend gives each deputy's total (dv_text)."""
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(10, 7), sharex=True)
-    for s in series:
-        t = np.asarray(s["t_days"], float)
-        dv = np.asarray(s["dv_mps"], float)
-        (line,) = a1.plot(t, 1e3 * dv, ".", ms=2.5, label=s["label"])
-        a1.vlines(t, 0, 1e3 * dv, color=line.get_color(), lw=0.4)
-        a2.plot(np.concatenate([[0.0], t]), np.concatenate([[0.0], np.cumsum(dv)]), drawstyle="steps-post",
-                color=line.get_color(), label=f"{s['label']}: {np.sum(dv):.4g} m/s")
-    a1.set_ylabel("Δv per manoeuvre [mm/s]")
-    a2.set_ylabel("cumulative Δv [m/s]")
+    data = [(np.asarray(s["t_days"], float), np.asarray(s["dv_mps"], float)) for s in series]
+    top1 = max((float(np.max(dv)) for _, dv in data if dv.size), default=np.nan)
+    top2 = max((float(np.sum(dv)) for _, dv in data if dv.size), default=np.nan)
+    (u1, k1), (u2, k2) = dv_unit(top1), dv_unit(top2)
+    for s, (t, dv) in zip(series, data):
+        (line,) = a1.plot(t, k1 * dv, ".", ms=2.5, label=s["label"])
+        a1.vlines(t, 0, k1 * dv, color=line.get_color(), lw=0.4)
+        a2.plot(np.concatenate([[0.0], t]), k2 * np.concatenate([[0.0], np.cumsum(dv)]), drawstyle="steps-post",
+                color=line.get_color(), label=f"{s['label']}: {dv_text(float(np.sum(dv)))}")
+    a1.set_ylabel(f"Δv per manoeuvre [{u1}]")
+    a2.set_ylabel(f"cumulative Δv [{u2}]")
     a2.set_xlabel("time [days]")
     for ax in (a1, a2):
         ax.grid(True, alpha=0.3)
