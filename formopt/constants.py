@@ -16,13 +16,11 @@ from pathlib import Path
 
 import math
 
+from .limits import MAX_FILE_BYTES, MAX_MESSAGE_CHARS, MAX_YAML_DEPTH, MAX_YAML_NODES, ConfigError  # noqa: F401 (re-exported)
+
 DEFAULT_BODY = "earth_jgm2"
 BODY_KEYS = {"name", "mu_km3_s2", "re_km", "j2"}
 CONFIG_ONLY_KEYS = {"source"}   # allowed in a shipped/config body file, not inline in a problem
-
-
-class ConfigError(ValueError):
-    """A configuration or problem file is malformed; the message names the field."""
 
 
 @dataclass(frozen=True)
@@ -161,9 +159,6 @@ def earth() -> Body:
 # --------------------------------------------------------------------------- documented size limits
 # The one place the sizes formopt accepts are defined; ``formopt validate`` and every command's
 # flags check them before any work, and docs/schema.md lists them (generated from formopt/schema.py).
-MAX_FILE_BYTES = 1_000_000        # a problem, sweep or config YAML file
-MAX_YAML_DEPTH = 40               # nesting levels of mappings / lists in one YAML file
-MAX_YAML_NODES = 200_000          # scalars + collections after alias expansion (alias bombs)
 MAX_ORBITS = 1000.0               # propagate.orbits, --orbits, --verify-orbits, --at-orbits, design.verify_orbits
 MAX_SAMPLES_PER_ORBIT = 20_000    # propagate.samples, --samples
 MAX_SAMPLES_TOTAL = 2_000_000     # orbits x samples per orbit of one propagation (memory: ~100 B per sample)
@@ -178,7 +173,6 @@ MAX_NLP_STEPS = 20_000            # design.horizon_orbits x steps_per_orbit (NLP
 MAX_IMPULSES = 200                # design.impulses.count
 MAX_SWEEP_CASES = 1_000_000       # grid cases x (Monte Carlo n or 1) of one sweep file
 MAX_WORKERS = 256                 # formopt sweep --workers
-MAX_MESSAGE_CHARS = 300           # an error message is cut to this many characters (one line)
 
 LIMITS = {
     "MAX_FILE_BYTES": (MAX_FILE_BYTES, "bytes of one problem, sweep or config YAML file"),

@@ -330,4 +330,33 @@ def _fly_cvodes(model, chief: Chief, x0, imps, t_end_s: float, tail_orbits: int,
                   tail_period=Tt, integration_error_km=None, propagation_method="cvodes")
 
 
-__all__ = ["Flight", "fly", "schedule", "arc_samples", "METHODS", "lvlh_offset", "coast_rows", "initial_steps_per_sample"]
+# --------------------------------------------------------------------------- the draconitic orbit
+def argument_of_latitude(r: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Osculating argument of latitude u (rad, unwrapped) of ECI states r, v (N, 3): the angle
+    from the ascending node n = z x h to r in the orbit plane (Vallado Eq. 2-85)."""
+    h = np.cross(r, v)
+    hn = h / np.linalg.norm(h, axis=1)[:, None]
+    node = np.cross(np.array([0.0, 0.0, 1.0])[None, :], hn)
+    nn = np.linalg.norm(node, axis=1)
+    node = node / np.where(nn > 1e-12, nn, 1.0)[:, None]
+    cosu = np.sum(node * r, axis=1)
+    sinu = np.sum(np.cross(node, r) * hn, axis=1)
+    return np.unwrap(np.arctan2(sinu, cosu))
+
+
+def mean_rate(t: np.ndarray, angle: np.ndarray) -> float:
+    """Least-squares slope d(angle)/dt (rad/s) of an unwrapped angle sampled at t."""
+    A = np.vstack([t - t.mean(), np.ones_like(t)]).T
+    return float(np.linalg.lstsq(A, angle, rcond=None)[0][0])
+
+
+def chief_latitude_rate(chief, span_s: float, samples_per_orbit: int = 20) -> float:
+    """The chief's mean argument-of-latitude rate (rad/s, 2 pi / the draconitic period) in J2
+    truth: the least-squares slope of its unwrapped osculating u over [0, span_s] (whole orbits,
+    at least 10), flown with formopt.flight.fly (the deputy at the chief)."""
+    T = chief.period
+    span = max(10.0 * T, T * np.ceil(span_s / T - 1e-9))
+    fl = fly("truth", chief, np.zeros(6), [], span, tail_orbits=1, samples_per_orbit=samples_per_orbit)
+    return mean_rate(fl.t, argument_of_latitude(fl.X[:, 0:3], fl.X[:, 3:6]))
+
+__all__ = ["argument_of_latitude", "mean_rate", "chief_latitude_rate", "Flight", "fly", "schedule", "arc_samples", "METHODS", "lvlh_offset", "coast_rows", "initial_steps_per_sample"]

@@ -21,7 +21,7 @@ import threading
 from pathlib import Path
 from typing import Any, Callable, Optional, Union
 
-from .constants import MAX_FILE_BYTES, MAX_MESSAGE_CHARS, MAX_YAML_DEPTH, MAX_YAML_NODES, ConfigError
+from .limits import MAX_FILE_BYTES, MAX_MESSAGE_CHARS, MAX_YAML_DEPTH, MAX_YAML_NODES, ConfigError
 
 Content = Union[bytes, str, Callable[[Path], None]]
 

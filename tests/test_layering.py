@@ -29,7 +29,7 @@ LAYERS = [
     ("formopt.corrections", 2),
     ("formopt.models", 1),
     ("formopt.constants", 0), ("formopt.elements", 0), ("formopt.frames", 0), ("formopt.io", 0), ("formopt.cache", 0),
-    ("formopt.meanelements", 0), ("formopt.roe", 0),
+    ("formopt.meanelements", 0), ("formopt.roe", 0), ("formopt.limits", 0), ("formopt.results", 0),
     ("formopt.jit", 0), ("formopt.progress", 0),
     ("formopt", 0),  # the package itself: __version__ only
 ]
@@ -37,9 +37,7 @@ LAYERS = [
 # Known cycles and arrows in modules this test's author does not own, each with the change that
 # removes it (notes/layout.md, "What is left"). The tests fail on anything new, and on an entry
 # that is no longer true (so the list only shrinks).
-KNOWN_CYCLES = {
-    frozenset({"formopt.io", "formopt.constants"}),        # constants.load_body / _is_body import io.load_yaml
-}
+KNOWN_CYCLES: set = set()
 KNOWN_PRIVATE: set = set()
 KNOWN_UPWARD = {
     ("formopt.flight", "formopt.nlp.shooting"),   # flight (propagation) reads nlp.shooting.DEFAULT_STEPS

@@ -128,7 +128,7 @@ def _parse_periodic(c, imp: dict, Q: str, H: float, chief=None) -> Optional[Impu
         return None
     every_given = every
     if unit == "draconitic" and chief is not None:
-        from .keeping import chief_latitude_rate
+        from ..flight import chief_latitude_rate
 
         ratio = 2.0 * np.pi / chief_latitude_rate(chief, H * chief.period) / chief.period
         every, offset = every * ratio, offset * ratio

@@ -25,6 +25,7 @@ from ..nlp.keeping import ImpulsePlan, Requirement, impulsive_solver
 from ..io import short
 from ..problem import Problem
 from . import impulsive
+from ..flight import chief_latitude_rate
 from .common import deputy_periapsis_times, warm_state
 from .results import AlternativeDesign, Impulse
 from .truth import truth_flight, unverified
@@ -361,37 +362,6 @@ __all__ = ["KEYS", "REQUIREMENTS", "default_horizon", "parse", "solve", "analyti
 
 
 # =========================================================================== nominal reference curves
-def argument_of_latitude(r: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Osculating argument of latitude u (rad, unwrapped) of ECI states r, v (N, 3): the angle
-    from the ascending node n = z x h to r in the orbit plane (Vallado Eq. 2-85)."""
-    h = np.cross(r, v)
-    hn = h / np.linalg.norm(h, axis=1)[:, None]
-    node = np.cross(np.array([0.0, 0.0, 1.0])[None, :], hn)
-    nn = np.linalg.norm(node, axis=1)
-    node = node / np.where(nn > 1e-12, nn, 1.0)[:, None]
-    cosu = np.sum(node * r, axis=1)
-    sinu = np.sum(np.cross(node, r) * hn, axis=1)
-    return np.unwrap(np.arctan2(sinu, cosu))
-
-
-def mean_rate(t: np.ndarray, angle: np.ndarray) -> float:
-    """Least-squares slope d(angle)/dt (rad/s) of an unwrapped angle sampled at t."""
-    A = np.vstack([t - t.mean(), np.ones_like(t)]).T
-    return float(np.linalg.lstsq(A, angle, rcond=None)[0][0])
-
-
-def chief_latitude_rate(chief, span_s: float, samples_per_orbit: int = 20) -> float:
-    """The chief's mean argument-of-latitude rate (rad/s, 2 pi / the draconitic period) in J2
-    truth: the least-squares slope of its unwrapped osculating u over [0, span_s] (whole orbits,
-    at least 10), flown with formopt.flight.fly (the deputy at the chief)."""
-    from ..flight import fly
-
-    T = chief.period
-    span = max(10.0 * T, T * np.ceil(span_s / T - 1e-9))
-    fl = fly("truth", chief, np.zeros(6), [], span, tail_orbits=1, samples_per_orbit=samples_per_orbit)
-    return mean_rate(fl.t, argument_of_latitude(fl.X[:, 0:3], fl.X[:, 3:6]))
-
-
 def hcw_periodic_curve(x0, n: float, omega: float, t) -> np.ndarray:
     """Positions (N, 3) of the periodic HCW relative orbit through the LVLH state x0 (Ginn Eq.
     4.15 with the geometry of its inverse, formopt.corrections.hcw.hcw_geometry, at the chief
