@@ -10,15 +10,22 @@ flies every deputy's optimized design with the very code of the solve's truth ch
   and (Keplerian designs: the stored residual has it) the closure |r(H) - r(0)|;
 - keeping / reconfiguration: ``initial_lvlh`` with its impulses over the horizon and the drift
   window after the last impulse, the problem type's requirement judged as in the solve
-  (``check_flight``: box keeping against ``analytical.reference_lvlh``, reconfiguration against
-  ``target_lvlh``).
+  (``check_flight``: reconfiguration against ``target_lvlh``; box keeping against the nominal
+  curve of ``reference_lvlh`` (long keeping, formopt.design.keeping.reference_curve_from_document:
+  its rate and curve parameters) or else the coasting state ``analytical.reference_lvlh``, with
+  the deputy's own ``tolerance_km`` (the per-axis box the design used; a size fraction made km)
+  and the passive-safety bound ``requirement.min_rn_separation_km`` (or
+  ``design.safety.min_rn_separation_km``) when the solve judged one).
 
-Each deterministic figure of the truth block (drift, the numeric requirement residuals, the
-final LVLH state, the integration-error estimate; several deputies: the minimum separation) is
-reported stored vs recomputed with its relative difference |a - b| / max(|a|, |b|) (vectors:
-the norm of the difference over the larger norm; 0 when both are 0). The result agrees when
-every difference is <= ``rtol`` (1e-6). A document that is not a solve result, or lacks what
-re-flying needs, raises :class:`ResultFileError` naming the field (the CLI's exit 2).
+Each deterministic figure of the truth block (drift, the numeric requirement residuals and their
+per-axis entries, the final LVLH state, the integration-error estimate, the flown distances
+min_rn_separation_km / min_separation_km, the box errors per axis and per orbit; a nominal
+reference: its stored samples against the rebuilt curve; several deputies: the minimum
+separation) is reported stored vs recomputed with its relative difference |a - b| / max(|a|, |b|)
+(vectors: the norm of the difference over the larger norm; 0 when both are 0). The result agrees
+when every difference is <= ``rtol`` (1e-6) and the verdict is the same. A document that is not
+a solve result, or lacks what re-flying needs, raises :class:`ResultFileError` naming the field
+(the CLI's exit 2).
 """
 from __future__ import annotations
 
@@ -57,8 +64,23 @@ class Figure:
         return self.rel_diff is not None and self.rel_diff <= rtol
 
     def to_dict(self) -> dict:
-        """``{stored, recomputed, rel_diff}`` (the figure's entry in verify.json)."""
-        return {"stored": self.stored, "recomputed": self.recomputed, "rel_diff": self.rel_diff}
+        """``{stored, recomputed, rel_diff}`` (the figure's entry in verify.json; an array of more
+        than ``LONG`` numbers, e.g. a 90-day reference curve, is written as {n, norm})."""
+        return {"stored": _compact(self.stored), "recomputed": _compact(self.recomputed), "rel_diff": self.rel_diff}
+
+
+LONG = 24
+
+
+def _compact(v):
+    """``v``, or {n: its size, norm: its 2-norm} for a numeric array of more than LONG numbers."""
+    if not isinstance(v, (list, tuple)):
+        return v
+    try:
+        x = np.asarray(v, float)
+    except (TypeError, ValueError):
+        return v
+    return {"n": int(x.size), "norm": float(np.linalg.norm(x))} if x.size > LONG else v
 
 
 @dataclass
@@ -236,34 +258,145 @@ def _impulses(dep: dict, path: str) -> list:
 
 
 # --------------------------------------------------------------------------- flying
-def _spec(doc: dict, truth: dict, path: str, verify_orbits: Optional[float] = None):
+AXES = ("radial", "along_track", "cross_track")
+
+
+def _tolerance(v: Any, path: str):
+    """A box tolerance as the truth check takes it: a number (3-D distance) or the per-axis
+    (radial, along-track, cross-track) km from {radial, along_track, cross_track} or a list of 3."""
+    if isinstance(v, dict):
+        missing = [a for a in AXES if a not in v]
+        if missing:
+            raise ResultFileError(f"{path}.{missing[0]}: missing")
+        return tuple(_number(v, a, path) for a in AXES)
+    if isinstance(v, (list, tuple)):
+        try:
+            x = np.asarray(v, float)
+        except (TypeError, ValueError):
+            x = None
+        if x is None or x.shape != (3,) or not np.all(np.isfinite(x)):
+            raise ResultFileError(f"{path}: expected a number or 3 finite numbers (radial, along-track, cross-track km)")
+        return tuple(float(a) for a in x)
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+        raise ResultFileError(f"{path}: expected a number or {{radial, along_track, cross_track}} (km), got {v!r}"[:160])
+    return float(v)
+
+
+def safety_bound(doc: dict) -> Optional[float]:
+    """The passive-safety bound the truth check judged (design.safety.min_rn_separation_km of the
+    problem, km): ``requirement.min_rn_separation_km`` or ``design.safety.min_rn_separation_km``
+    of the document; None when it stores neither."""
+    r = doc.get("requirement")
+    if isinstance(r, dict) and r.get("min_rn_separation_km") is not None:
+        return _number(r, "min_rn_separation_km", "requirement")
+    sf = (doc.get("design") or {}).get("safety") if isinstance(doc.get("design"), dict) else None
+    if isinstance(sf, dict) and sf.get("min_rn_separation_km") is not None:
+        return _number(sf, "min_rn_separation_km", "design.safety")
+    return None
+
+
+def _spec(doc: dict, truth: dict, path: str, verify_orbits: Optional[float] = None, dep: Optional[dict] = None):
     """The fields of the design the truth check reads (formopt.design.truth / check_flight),
-    from the document: type, horizon, verify span, tolerances, requirement."""
+    from the document: type, horizon, verify span, tolerances, requirement, passive-safety bound.
+    A box is judged against the deputy's own ``tolerance_km`` when it has one (long keeping: the
+    tolerance as the design used it, e.g. a size fraction made per-axis km), else the
+    requirement's."""
     from .nlp.keeping import Requirement
 
     tol = _field(truth, "tolerances", f"{path}.truth")
     tc = SimpleNamespace(drift_m_per_orbit=tol.get("drift_m_per_orbit") if isinstance(tol, dict) else None,
                          position_km=tol.get("position_km") if isinstance(tol, dict) else None)
     req = None
+    d_rn = None
     if doc["type"] == "keeping":
         r = _field(doc, "requirement", "")
         if not isinstance(r, dict) or "type" not in r:
             raise ResultFileError("requirement.type: missing")
         req = Requirement(**{k: r[k] for k in ("type", "tolerance_km", "samples_per_orbit", "from_orbits", "drift_orbits")
                              if k in r})
+        if req.type == "box":
+            if isinstance(dep, dict) and dep.get("tolerance_km") is not None:
+                req.tolerance_km = _tolerance(dep["tolerance_km"], f"{path}.tolerance_km")
+            else:
+                req.tolerance_km = _tolerance(_field(r, "tolerance_km", "requirement"), "requirement.tolerance_km")
+        d_rn = safety_bound(doc)
+        if d_rn is None and "min_rn_separation_km" in (truth.get("requirement_residual") or {}):
+            raise ResultFileError("requirement.min_rn_separation_km: missing (the truth check judged a passive-safety "
+                                  "bound, design.safety, that the result does not store)")
     elif doc["type"] == "reconfiguration":
         req = Requirement(type="reconfiguration")
     return SimpleNamespace(type=doc["type"], horizon_orbits=_number(doc, "horizon_orbits", ""), verify_orbits=verify_orbits,
-                           truth_check=tc, requirement=req)
+                           truth_check=tc, requirement=req, min_rn_separation_km=d_rn)
+
+
+def _box_reference(dep: dict, chief: Chief, path: str):
+    """The box reference the design's truth check flew against, from the deputy block alone: the
+    nominal curve of ``reference_lvlh`` (formopt.design.keeping.reference_curve_from_document),
+    else the coasting LVLH state ``analytical.reference_lvlh``."""
+    from .design.keeping import reference_curve_from_document
+
+    try:
+        curve = reference_curve_from_document(dep, chief)
+        if curve is not None:
+            r0 = np.asarray(curve(np.array([0.0])), float)
+            if r0.shape != (1, 3) or not np.all(np.isfinite(r0)):
+                raise ValueError("not a finite curve")
+    except (KeyError, TypeError, ValueError, IndexError) as exc:
+        raise ResultFileError(f"{path}.reference_lvlh: a nominal reference needs rate_rad_s and th_params / rho0_km or "
+                              f"through_lvlh / hcw_mean_motion_rad_s ({type(exc).__name__}: {exc})"[:200]) from None
+    if curve is not None:
+        return curve
+    return _vector(_field(dep, "analytical", path), "reference_lvlh", f"{path}.analytical", 6)
+
+
+def _numeric_figures(prefix: str, stored: dict, now: dict, skip=()) -> list:
+    """One figure per number of ``stored`` (a truth block or its requirement_residual), and per
+    number of its mappings (per-axis figures: ``max_box_error_km.radial``) and numeric lists
+    (``box_error_envelope.radial_km``: one vector figure); booleans and text are not figures."""
+    out = []
+    now = now if isinstance(now, dict) else {}
+    for k, v in (stored or {}).items():
+        if k in skip or isinstance(v, bool) or isinstance(v, str) or v is None:
+            continue
+        w = now.get(k)
+        if isinstance(v, (int, float)):
+            out.append(Figure(f"{prefix}{k}", v, w, rel_diff(v, w)))
+        elif isinstance(v, dict):
+            w = w if isinstance(w, dict) else {}
+            for a, x in v.items():
+                if isinstance(x, bool) or x is None or isinstance(x, str):
+                    continue
+                if isinstance(x, (int, float)) or isinstance(x, list):
+                    y = w.get(a)
+                    out.append(Figure(f"{prefix}{k}.{a}", x, y, rel_diff(x, y)))
+    return out
 
 
 def _residual_figures(stored: dict, now: dict) -> list:
-    out = []
-    for k, v in (stored or {}).items():
-        if k == "along_track_drift_m_per_orbit" or isinstance(v, bool) or not isinstance(v, (int, float)):
-            continue
-        out.append(Figure(f"requirement_residual.{k}", v, (now or {}).get(k), rel_diff(v, (now or {}).get(k))))
-    return out
+    return _numeric_figures("requirement_residual.", stored, now, skip=("along_track_drift_m_per_orbit",))
+
+
+FLOWN = ("min_rn_separation_km", "min_separation_km", "max_box_error_km", "box_error_envelope")
+
+
+def _flown_figures(truth: dict, flown: dict) -> list:
+    """The flight's own figures of an impulsive truth block (formopt.design.truth.flown_separations
+    and the box errors): those the stored block has (older results have none)."""
+    return _numeric_figures("", {k: truth[k] for k in FLOWN if k in truth}, flown or {})
+
+
+def _reference_figure(dep: dict, curve) -> Optional[Figure]:
+    """A nominal reference: its stored samples (reference_lvlh.r_km at t_s) against the curve
+    rebuilt from the stored parameters."""
+    ref = dep.get("reference_lvlh")
+    if not callable(curve) or not isinstance(ref, dict) or "t_s" not in ref or "r_km" not in ref:
+        return None
+    try:
+        t = np.asarray(ref["t_s"], float)
+        now = np.asarray(curve(t), float).tolist()
+    except (TypeError, ValueError):
+        now = None
+    return Figure("reference_lvlh.r_km", ref["r_km"], now, rel_diff(ref["r_km"], now))
 
 
 def _fly_deputy(doc: dict, k: int, chief: Chief, rate: str, orbits: Optional[float]):
@@ -291,13 +424,12 @@ def _fly_deputy(doc: dict, k: int, chief: Chief, rate: str, orbits: Optional[flo
     else:
         x0 = _vector(dep, "initial_lvlh", path, 6)
         imps = _impulses(dep, path)
-        spec = _spec(doc, truth, path)
+        spec = _spec(doc, truth, path, dep=dep)
         ref = target = None
         if doc["type"] == "reconfiguration":
             target = _vector(dep, "target_lvlh", path, 6)
         elif spec.requirement.type == "box":
-            target = None
-            ref = _vector(_field(dep, "analytical", path), "reference_lvlh", f"{path}.analytical", 6)
+            ref = _box_reference(dep, chief, path)
         check = problem_type(doc["type"]).check_flight
         now = truth_flight(problem, spec, x0, imps, L, check, reference=ref, target=target)
         kind = "flight"
@@ -313,6 +445,11 @@ def _fly_deputy(doc: dict, k: int, chief: Chief, rate: str, orbits: Optional[flo
     a, b = truth.get("integration_error_km"), now.integration_error_km
     if a is not None or b is not None:
         v.figures.append(Figure("integration_error_km", a, b, rel_diff(a, b)))
+    if kind == "flight":
+        v.figures += _flown_figures(truth, now.flown)
+        f = _reference_figure(dep, ref)
+        if f is not None:
+            v.figures.append(f)
     return v, now.positions
 
 
@@ -385,4 +522,4 @@ def verify_lines(res: VerifyResult) -> list:
 
 
 __all__ = ["RTOL", "ResultFileError", "Figure", "DeputyVerification", "VerifyResult", "rel_diff", "load_document",
-           "body_from_document", "chief_from_document", "verify_result", "verify_lines"]
+           "body_from_document", "chief_from_document", "safety_bound", "verify_result", "verify_lines"]
