@@ -575,6 +575,14 @@ def _run_design(args, command: str) -> int:
     sections = [("Design", f"type `{res['type']}`, model `{res['model']}`; {res.get('formulation', '')}"),
                 ("Solver", f"{_solver_section_name(s)}: status {s['status']}, {s['iterations']} iterations, "
                            f"{s['wall_s']:.3f} s in {s.get('solves', 1)} solve(s)")]
+    from .report.summary import keeping_table
+
+    table = keeping_table(res)   # long keeping: Δv per year against the J2 bound, the box in truth
+    if table:
+        sections.append(("Long keeping", table + "\n\nΔv per year: over the horizon, scaled to 365.25 days; J2 lower bound: "
+                         "formopt.keeping_bound (the secular J2 node drift, per year at zero tolerance); "
+                         "optimized / bound: over the horizon (n/a when the bound is 0: a box wide enough for the "
+                         "horizon's drift); box error: the largest |r - r_ref| per axis flown in truth."))
     emit(args, out, problem, command, doc, figures, sections)
     if res["status"] != "ok":
         raise RunFailure(f"{problem.name}: " + "; ".join(res.get("failures") or ["run failed"]))

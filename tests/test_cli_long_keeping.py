@@ -116,3 +116,30 @@ def test_solve_lines_with_a_bound_ratio_a_scalar_box_and_few_impulses():
     assert ("  dv per year 2.5 m/s; J2 lower bound 500 mm/s per year (optimized / bound n/a: the bound over the "
             "horizon is 0 mm/s)") in out.lines
     assert "  truth max box error per axis: radial 1 m of 5 m, along-track 2 m of 30 m, cross-track 0.5 m of 5 m" in out.lines
+
+
+def test_summary_long_keeping_table(run):
+    _, _, doc, md = run
+    dep = doc["deputies"][0]
+    tr, lb, tol = dep["truth"], dep["dv_per_year_lower_bound"], dep["tolerance_km"]
+    assert "## Long keeping\n\n| deputy | Δv (horizon) | Δv per year | J2 lower bound per year |" in md
+    row = next(l for l in md.splitlines() if l.startswith(f"| {dep['name']} |"))
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    gap = "n/a (bound 0 over the horizon)" if lb["ratio"] is None else f"{lb['ratio']:.4g}"
+    ax = ("radial", "along_track", "cross_track")
+    assert cells == [dep["name"], dv_text(dep["total_dv_mps"]), dv_text(dep["dv_per_year_mps"]), dv_text(lb["dv_per_year_mps"]),
+                     gap, " / ".join(f"{1e3 * tr['max_box_error_km'][a]:.4g}" for a in ax), "5 / 30 / 5",
+                     f"{1e3 * tr['min_rn_separation_km']:.4g}", f"{1e3 * tr['min_separation_km']:.4g}"]
+    H_s = doc["horizon_orbits"] * doc["chief"]["period_s"]
+    assert dep["dv_per_year_mps"] == pytest.approx(dep["total_dv_mps"] * 365.25 * 86400 / H_s, rel=1e-12)
+    assert dep["total_dv_mps"] == pytest.approx(sum(np.linalg.norm(i["dv_mps"]) for i in dep["impulses"]), rel=1e-9)
+
+
+def test_keeping_table_only_for_long_keeping():
+    from formopt.report.summary import keeping_table
+
+    doc = _doc(3, 2.0, 0.003)
+    assert keeping_table(doc).splitlines()[2] == "| d | 21 mm/s | 2.5 m/s | 500 mm/s | 2 | 1 / 2 / 0.5 | 3 (3-D) | 200 | 250 |"
+    del doc["deputies"][0]["dv_per_year_mps"]   # a short keeping run on the full NLP: no per-year figures
+    assert keeping_table(doc) == ""
+    assert keeping_table({**_doc(3, 2.0, 0.003), "type": "impulsive"}) == ""

@@ -42,3 +42,39 @@ def summary_markdown(title: str, command: str, problem: Problem, sections: Seque
         for f in figures:
             out += [f"![{f}]({f})", ""]
     return "\n".join(out)
+
+
+AXES = ("radial", "along_track", "cross_track")
+
+
+def _m(km) -> str:
+    return "-" if km is None or not np.isfinite(km) else f"{1e3 * km:.4g}"
+
+
+def keeping_table(res: dict) -> str:
+    """summary.md's "Long keeping" section: one markdown row per long-keeping deputy (those with
+    ``dv_per_year_mps``, formopt.design.keeping.keeping_block): Δv over the horizon and per year,
+    the J2 lower bound per year (formopt.keeping_bound) and optimized / bound over the horizon,
+    the truth box error per axis against the box, the flown separations. "" when there are none."""
+    from ..results import dv_text
+
+    deps = [d for d in res.get("deputies", []) if d.get("dv_per_year_mps") is not None]
+    if res.get("type") != "keeping" or not deps:
+        return ""
+    rows = ["| deputy | Δv (horizon) | Δv per year | J2 lower bound per year | optimized / bound | "
+            "max box error r / t / n [m] | box r / t / n [m] | min radial/cross-track distance [m] | min distance [m] |",
+            "|---|---|---|---|---|---|---|---|---|"]
+    for d in deps:
+        t = d.get("truth") or {}
+        lb = d.get("dv_per_year_lower_bound") or {}
+        mx = t.get("max_box_error_km") if isinstance(t.get("max_box_error_km"), dict) else {}
+        tol = d.get("tolerance_km")
+        box = (" / ".join(_m(tol.get(a)) for a in AXES) if isinstance(tol, dict)
+               else (f"{_m(tol)} (3-D)" if isinstance(tol, (int, float)) else "-"))
+        ratio = lb.get("ratio")
+        gap = (f"{ratio:.4g}" if ratio is not None else
+               ("n/a (bound 0 over the horizon)" if lb.get("dv_mps") == 0 else "-"))
+        rows.append(f"| {d['name']} | {dv_text(d.get('total_dv_mps'))} | {dv_text(d['dv_per_year_mps'])} | "
+                    f"{dv_text(lb.get('dv_per_year_mps'))} | {gap} | {' / '.join(_m(mx.get(a)) for a in AXES)} | {box} | "
+                    f"{_m(t.get('min_rn_separation_km'))} | {_m(t.get('min_separation_km'))} |")
+    return "\n".join(rows)
