@@ -146,10 +146,11 @@ def truth_separation(pos: list) -> Optional[float]:
     return best
 
 
-def note_failures(res: DesignResult, name: str, solve, truth) -> None:
-    """A failed Ipopt run or truth check of deputy ``name`` goes into ``res.failures``."""
+def note_failures(res: DesignResult, name: str, solve, truth, solver: str = "Ipopt") -> None:
+    """A failed solver run (named ``solver``) or truth check of deputy ``name`` goes into
+    ``res.failures``."""
     if not solve.success:
-        res.failures.append(f"{name}: Ipopt {solve.status}")
+        res.failures.append(f"{name}: {solver} {solve.status}")
     if truth.kind != "skipped" and not truth.passed:
         res.failures.append(f"{name}: " + (truth.error if truth.failed else
                                            f"truth check failed ({truth.requirement_residual})"))

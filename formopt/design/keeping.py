@@ -557,7 +557,7 @@ def solve_scp(problem: Problem, spec, progress, options):
                  if options.verify else unverified())
         entry = DeputyResult(name=d.name, initial_lvlh=d.lvlh.tolist(), impulses=[Impulse(t, dv, t / T) for t, dv in imps],
                              total_dv_mps=1e3 * out.total_dv_kms, solver=out.as_dict(), truth=truth)
-        note_failures(res, d.name, out, truth)
+        note_failures(res, d.name, out, truth, solver="scp engine")
         if a.impulses and options.verify:
             a.truth = truth_flight(problem, spec_d, d.lvlh, [(p.t_s, p.dv_kms) for p in a.impulses], L, check_flight,
                                    reference=tref, target=tgt)
