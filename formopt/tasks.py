@@ -376,7 +376,8 @@ def run_correct(problem: Problem, method: str, verify_orbits: Optional[float] = 
         if not (np.all(np.isfinite(c.after)) and np.all(np.isfinite(c.dv_kms))):
             raise TaskFailure(f"method {method}, deputy {d.name}: the corrected state is not finite")
         entry = {"name": d.name, "before": np.asarray(c.before, float).tolist(), "after": np.asarray(c.after, float).tolist(),
-                 "dv_mps": c.dv_mps.tolist(), "dv_norm_mps": c.dv_norm_mps, "predicted": c.predicted}
+                 "dv_mps": c.dv_mps.tolist(), "dv_norm_mps": c.dv_norm_mps, "predicted": c.predicted,
+                 "roe": mean_roe_block(chief, c.before, c.after, problem.frame_rate)}
         trajs = None
         if verify_orbits:
             if progress:
@@ -394,6 +395,21 @@ def run_correct(problem: Problem, method: str, verify_orbits: Optional[float] = 
                     entry["failures"] = fails
         deps.append((entry, trajs))
     return deps
+
+
+def mean_roe_block(chief, before, after, rate: str) -> dict:
+    """D'Amico's relative orbital elements of the MEAN elements (formopt.roe, first-order Brouwer
+    map) before and after a correction: {before, after: {da, dlambda, dex, dey, dix, diy
+    (dimensionless) and the same x a_c in km (*_km), de_km, di_km}}; {"error": reason} where the
+    elements are singular (equatorial chief, e >= 1)."""
+    from .roe import roe_dict, roe_from_lvlh
+
+    try:
+        with np.errstate(all="raise"):
+            return {k: roe_dict(roe_from_lvlh(chief, x, mean=True, rate=rate), chief.a)
+                    for k, x in (("before", before), ("after", after))}
+    except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
+        return {"error": one_line(f"mean ROE not defined here ({exc})", 120)}
 
 
 # --------------------------------------------------------------------------- documents and typed results

@@ -122,3 +122,18 @@ deputies: [{name: d, lvlh: {r_km: [1.5, 0, 0], v_kms: [0, 0, 0]}}]
 """)
     assert main(["correct", str(bad), "--method", "energy"]) == 2
     assert "2 a0" in capsys.readouterr().err
+
+
+def test_correct_document_carries_the_mean_roe(tmp_path):
+    """Each deputy of a correct result carries D'Amico's ROE of the mean elements before and after.
+    SSO 1 km PCO: the mean δa before is the truth drift's source (-3 pi δa per orbit: -41.7 m/orbit
+    <-> 4.43 m), j2_drift_free zeroes it and leaves the e / i vectors (0.5 / 1.0 km) as they were."""
+    out = tmp_path / "o"
+    assert main(["correct", str(P / "sso_leo_shooting.yaml"), "--method", "j2_drift_free", "--out", str(out), "-q"]) == 0
+    dep = json.loads((out / "result.json").read_text())["deputies"][0]
+    before, after = dep["roe"]["before"], dep["roe"]["after"]
+    drift = dep["predicted"]["drift_before_m_per_orbit"]
+    assert -3 * np.pi * before["da_km"] * 1e3 == pytest.approx(drift, rel=0.01)
+    assert abs(after["da_km"]) < 1e-5 < abs(before["da_km"])
+    assert after["di_km"] == pytest.approx(before["di_km"], rel=1e-4) == pytest.approx(1.0, rel=2e-3)
+    assert after["de_km"] == pytest.approx(0.5, rel=2e-2)
