@@ -439,6 +439,9 @@ def problem_header(problem, spec=None) -> dict:
     if req is not None:
         out["requirement"] = {"type": req.type, "tolerance_km": req.tolerance_km, "samples_per_orbit": req.samples_per_orbit,
                               "from_orbits": req.from_orbits, "drift_orbits": req.drift_orbits}
+        d_rn = getattr(spec, "min_rn_separation_km", None)
+        if d_rn:   # the passive-safety bound the truth check judged (formopt verify needs it)
+            out["requirement"]["min_rn_separation_km"] = float(d_rn)
     return out
 
 

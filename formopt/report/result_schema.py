@@ -92,6 +92,7 @@ REQUIREMENT = {"type": "object", "required": ["type"],
                                                               "[radial, along-track, cross-track] km",
                                                "anyOf": [NUM, VEC(3)]},
                               "samples_per_orbit": {"type": ["integer", "null"]},
+                              "min_rn_separation_km": NUM,
                               "from_orbits": NUM, "drift_orbits": {"type": ["integer", "null"]}}}
 SOLVE = {
     "$schema": "https://json-schema.org/draft/2020-12/schema", "title": "formopt solve result.json",
