@@ -39,6 +39,7 @@ class Body:
         return self.re
 
     def with_j2(self, j2: float) -> "Body":
+        """The same body with another J2 (dimensionless), named after it (e.g. a two-body run: j2 = 0)."""
         return replace(self, j2=float(j2), name=f"{self.name}(j2={j2:g})")
 
 

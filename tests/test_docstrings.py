@@ -25,20 +25,7 @@ ROOT = Path(__file__).resolve().parents[1]
 # fails on a stale entry, because one file can be documented in one engineer's working tree and
 # not in another's. formopt/api.py, refly.py, tasks.py, corrections/__init__.py and the
 # DesignResult / Impulse / AlternativeDesign classes of design/results.py have no entry left.
-ALLOWED_MISSING = frozenset({
-    # formopt/constants.py
-    "formopt.constants.Body.with_j2",
-    # formopt/design/results.py (TruthResult / DeputyResult)
-    "formopt.design.results.DeputyResult.to_dict",
-    "formopt.design.results.TruthResult.failed",
-    "formopt.design.results.TruthResult.to_dict",
-    # formopt/design/spec.py
-    "formopt.design.spec.DesignCollector.boolean",
-    "formopt.design.spec.DesignCollector.choice",
-    "formopt.design.spec.DesignCollector.integer",
-    "formopt.design.spec.DesignCollector.number",
-    "formopt.design.spec.TruthCheck",
-})
+ALLOWED_MISSING: frozenset = frozenset()
 
 
 def public_modules() -> tuple[str, ...]:

@@ -105,9 +105,13 @@ class TruthResult:
 
     @property
     def failed(self) -> bool:
+        """True when the truth flight itself failed (integration error: the numbers are null)."""
         return self.kind == "failed"
 
     def to_dict(self) -> dict:
+        """The ``truth`` block of result.json: drift (m/orbit), the requirement residual, the
+        tolerances, ``passed`` and the propagator with its error estimate (km); the flown
+        separations and box errors (km) where the design has them."""
         a = self.along_track_drift_m_per_orbit
         if self.kind == "skipped":
             return {"verified": False, "along_track_drift_m_per_orbit": None, "requirement_residual": {}, "passed": None}
@@ -178,6 +182,8 @@ class DeputyResult:
     keeping: Any = ABSENT           # long keeping (formopt.design.keeping): dv_per_year_mps, reference_lvlh, engine, ...
 
     def to_dict(self) -> dict:
+        """The deputy's block of result.json: its states (LVLH km, km/s), impulses (m/s), total Δv
+        (m/s), solver and truth blocks, the analytical alternative and the keeping extras."""
         d: dict = {"name": self.name}
         _put(d, "given_lvlh", self.given_lvlh)
         d["initial_lvlh"] = self.initial_lvlh

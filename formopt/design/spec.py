@@ -53,6 +53,9 @@ def design_keys() -> set:
 
 @dataclass
 class TruthCheck:
+    """The design's ``truth_check`` tolerances: along-track drift (m/orbit) and position (km);
+    None = the default of the problem type."""
+
     drift_m_per_orbit: Optional[float] = None
     position_km: Optional[float] = None
 
@@ -114,6 +117,7 @@ class DesignCollector(Collector):
     value gives the default (bad ones also an error)."""
 
     def number(self, d, key, path, lo=None, lo_open=False, hi=None, default=None):
+        """A finite number at ``d[key]`` within [lo, hi] (lo excluded with ``lo_open``), or ``default``; an error at ``path.key`` otherwise."""
         if key not in d:
             return default
         v = d[key]
@@ -129,6 +133,7 @@ class DesignCollector(Collector):
         return float(v)
 
     def integer(self, d, key, path, lo=1, default=None, hi=None):
+        """An integer at ``d[key]`` within [lo, hi], or ``default``; an error at ``path.key`` otherwise."""
         if key not in d:
             return default
         v = d[key]
@@ -141,6 +146,7 @@ class DesignCollector(Collector):
         return int(v)
 
     def choice(self, d, key, path, options, default=None):
+        """One of ``options`` at ``d[key]``, or ``default``; an error naming them otherwise."""
         if key not in d:
             return default
         v = d[key]
@@ -150,6 +156,7 @@ class DesignCollector(Collector):
         return v
 
     def boolean(self, d, key, path, default=False):
+        """True or False at ``d[key]``, or ``default``; an error at ``path.key`` otherwise."""
         if key not in d:
             return default
         v = d[key]
