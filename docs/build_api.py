@@ -31,7 +31,8 @@ PUBLIC_MODULES = (
     "formopt.refly",          # formopt.verify(result.json): a result flown again in truth
     "formopt.results",        # SCHEMA_VERSION, dv_text, ResultDocument (typed result documents)
     "formopt.problem",        # YAML problem files -> parsed problems
-    "formopt.constants",      # central bodies (mu, Re, J2), limits, ConfigError
+    "formopt.constants",      # central bodies (mu, Re, J2), limits
+    "formopt.limits",         # ConfigError and the file-reading limits
     "formopt.elements",       # orbital elements <-> ECI, Kepler's equation, the Chief
     "formopt.meanelements",   # first-order J2 mean <-> osculating elements, secular rates
     "formopt.roe",            # relative orbital elements (D'Amico), osculating or mean

@@ -24,7 +24,7 @@ with ``to_dict()``, ``to_dataframe(table)`` and ``trajectory(deputy, model=, orb
 everywhere: Δv m/s (``dv_mps``, a 3-vector where it is a vector; ``dv_norm_mps``,
 ``total_dv_mps``), positions km, velocities km/s, drift m/orbit, times s.
 
-Bad input raises :class:`InputError` (a ``formopt.constants.ConfigError``, a
+Bad input raises :class:`InputError` (a ``formopt.limits.ConfigError``, also importable from formopt.constants; a
 ``formopt.problem.ProblemError`` with ``.errors``), its message starting with the field path
 (``deputies[0].projected_circular.rho_km: expected >= 0, got -1``) or the argument name
 (``orbits: expected a number > 0 ...``, ``solver.max_itr: unknown Ipopt option``), never a

@@ -71,7 +71,7 @@ def test_cross_references_resolve(built):
     """rst roles in the docstrings become links between the pages (``:class:`InputError```)."""
     _, out, _ = built
     page = (out / "formopt" / "api.html").read_text()
-    assert 'href="#InputError"' in page and 'href="constants.html#ConfigError"' in page
+    assert 'href="#InputError"' in page and 'href="limits.html#ConfigError"' in page
     assert 'href="formopt/api.html"' in (out / "index.html").read_text() or \
         'formopt/api.html' in (out / "formopt.html").read_text()
 
