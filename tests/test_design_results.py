@@ -80,9 +80,22 @@ CASES = [pytest.param("hcw_reconfig_1to2km"), pytest.param("keeping_box_hcw"),
          pytest.param("ginn_example1_shooting", marks=pytest.mark.slow)]
 
 
+# design fields whose default changed since the documents were written: the document's value is
+# pinned (truth's default warm start became j2_drift_free on 2026-12-18, notes/warm_start.md;
+# the stored document was solved from sengupta, its default then)
+PINNED = {"ginn_example1_shooting": {"warm_start": "sengupta"}}
+
+
 @pytest.mark.parametrize("name", CASES)
 def test_document_equals_the_pre_package_one(name):
-    res = solve_problem(load_problem(ROOT / "problems" / f"{name}.yaml"))
+    import yaml
+
+    from formopt.problem import problem_from_mapping
+
+    path = ROOT / "problems" / f"{name}.yaml"
+    raw = yaml.safe_load(path.read_text())
+    raw["design"].update(PINNED.get(name, {}))
+    res = solve_problem(problem_from_mapping(raw, path))
     assert isinstance(res, DesignResult)
     doc = json.loads(to_json(res.to_dict()))
     old = json.loads((DATA / f"{name}.json").read_text())
