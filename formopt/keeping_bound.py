@@ -45,7 +45,7 @@ import numpy as np
 
 from .elements import Chief
 from .frames import lvlh_to_eci
-from .meanelements import A, I, Q1, Q2, RAAN, mean_from_rv, secular_rates
+from .meanelements import A, I, Q1, Q2, RAAN, mean_from_rv, secular_rates, wrap_pi
 
 YEAR_S = 365.25 * 86400.0
 VARIANT = "j2_node_drift"
@@ -75,11 +75,14 @@ def _rate_sensitivities(a_c, e_c, i_c, e_d, i_d, body) -> tuple[float, float, fl
 
 
 def _tolerances(tol_km) -> tuple[float, float]:
-    """(radial, cross-track) tolerance in km from a number (all axes) or a per-axis mapping."""
+    """(radial, cross-track) tolerance in km from a number (all axes), a per-axis mapping or
+    [radial, along-track, cross-track]."""
     if tol_km is None:
         return 0.0, 0.0
     if isinstance(tol_km, dict):
         return float(tol_km.get("radial", 0.0)), float(tol_km.get("cross_track", 0.0))
+    if np.ndim(tol_km) == 1:
+        return float(tol_km[0]), float(tol_km[2])
     t = float(tol_km)
     return t, t
 
@@ -87,9 +90,9 @@ def _tolerances(tol_km) -> tuple[float, float]:
 def keeping_rate_lower_bound(chief: Chief, x_lvlh, horizon_s: float, tolerance_km=None,
                              rate: str = "exact", x_mean_deputy: Optional[np.ndarray] = None) -> dict:
     """Lower bound on the total Δv that keeps the deputy at ``x_lvlh`` (LVLH at the epoch, km,
-    km/s; frame ``rate`` as in :mod:`formopt.frames`) inside a box of ``tolerance_km`` (a number
-    or {radial, along_track, cross_track}, km) around a reference with its initial relative
-    inclination vector, for ``horizon_s`` seconds, against J2's differential nodal precession
+    km/s; frame ``rate`` as in :mod:`formopt.frames`) inside a box of ``tolerance_km`` (a number,
+    {radial, along_track, cross_track} or [radial, along-track, cross-track], km) around a
+    reference with its initial relative inclination vector, for ``horizon_s`` seconds, against J2's differential nodal precession
     (Eq. (3) of this module). ``x_mean_deputy``: the deputy's mean nonsingular elements if known
     (default: from its osculating state by :func:`formopt.meanelements.mean_from_rv`).
 
@@ -130,10 +133,7 @@ def bound_report(chief: Chief, x_ref_lvlh, horizon_s: float, tolerance_km, dv_op
     optimized total ``dv_opt_kms`` over the same horizon against it. Keys: dv_per_year_mps (the
     asymptote), dv_per_year_in_box_mps, dv_mps (over the horizon), ratio (optimized / bound over the
     horizon; None when the bound is 0: the box absorbs the drift), node_drift_rate_per_s, variant."""
-    tol = tolerance_km
-    if tol is not None and not isinstance(tol, dict) and np.ndim(tol) == 1:
-        tol = dict(zip(("radial", "along_track", "cross_track"), (float(v) for v in tol)))
-    b = keeping_rate_lower_bound(chief, x_ref_lvlh, horizon_s, tol, rate)
+    b = keeping_rate_lower_bound(chief, x_ref_lvlh, horizon_s, tolerance_km, rate)
     ratio = float(dv_opt_kms) / b["dv_kms"] if b["dv_kms"] > 0 else None
     return {"dv_per_year_mps": float(b["dv_per_year_mps"]), "dv_per_year_in_box_mps": float(b["dv_per_year_in_box_mps"]),
             "dv_mps": float(b["dv_mps"]), "ratio": ratio, "node_drift_rate_per_s": float(b["node_drift_rate_per_s"]),
@@ -148,8 +148,7 @@ def mean_node_offset(chief_eci: np.ndarray, deputy_eci: np.ndarray, body) -> np.
     for k, (c, d) in enumerate(zip(chief_eci, deputy_eci)):
         mc = mean_from_rv(c[:3], c[3:], body)
         md = mean_from_rv(d[:3], d[3:], body)
-        dO = (md[RAAN] - mc[RAAN] + np.pi) % (2 * np.pi) - np.pi
-        out[k] = np.sin(mc[I]) * dO
+        out[k] = np.sin(mc[I]) * wrap_pi(md[RAAN] - mc[RAAN])
     return out
 
 
