@@ -48,7 +48,7 @@ import numpy as np
 from ..constants import ConfigError
 from ..elements import Chief
 from ..io import short
-from .j2_invariant import J2InvariantError, j2_invariant_correct
+from .j2_invariant import J2InvariantError, correct as _j2_correct
 
 
 @dataclass(frozen=True)
@@ -363,7 +363,7 @@ _register("energy", lambda ch, x, solve_for=None: _energy(ch, x, solve_for), "no
 
 def _j2_invariant(chief: Chief, x, conditions: str):
     try:
-        return j2_invariant_correct(chief, x, conditions)
+        return _j2_correct(chief, x, conditions)
     except J2InvariantError as exc:
         raise CorrectionError(f"{'j2_drift_free' if conditions == 'along_track' else 'j2_invariant'}: {exc}") from None
 
