@@ -22,6 +22,10 @@ enter an NLP symbolically:
    flow):  x_k+1 + dx_k+1 = E_k + Phi_k (dx_k + B (dv_k - dv_k-bar));
    box per axis (linear):  |p_j - ref_j|_axis <= tol_axis, p_j = P_j + Psi_j (...);
    a scalar box (sphere, the old meaning): |p_j - ref_j|^2 <= tol^2 (convex quadratic);
+   a soft box (``Box.soft_per_km`` = w): slacks s_ji >= 0 (in units of the tolerance),
+   |p_j - ref_j|_axis <= tol_axis + s_ji (the sphere: |p_j - ref_j| <= tol + s_j, a cone of
+   variable radius) and w sum s_ji added to the objective (an exact L1 penalty: a start outside
+   the box stays solvable; ScpOutcome.max_box_violation_km reports what is left);
    terminal requirement (no_drift slope, energy_match) linearized the same way;
    passive safety (``min_rn_km``): the radial / cross-track distance |(x_j, z_j)| >= d is
    replaced by the half-plane n_j . (x_j, z_j) >= d, n_j the unit (x, z) direction of the box
@@ -85,11 +89,26 @@ AXES = ("radial", "along_track", "cross_track")
 class Box:
     """Keep |r - r_ref| within the tolerance at the samples of [from_orbits, horizon]:
     ``tol_km`` a number (3-D distance, the sphere) or three numbers (per axis: radial,
-    along-track, cross-track)."""
+    along-track, cross-track).
+
+    ``soft_per_km``: None (a hard box) or the weight w (km/s of Δv per km of violation) of a soft
+    box: every sample j (and axis i) gets a slack s_ji >= 0 (km), |p_ji - ref_ji| <= tol_i + s_ji
+    (the sphere: |p_j - ref_j| <= tol + s_j, a cone of variable radius), and the objective adds
+    w sum s_ji. An exact L1 penalty: with w above the box constraints' multipliers a feasible
+    problem has the hard box's optimum (s = 0); a start outside the box (e.g. a receding-horizon
+    planner's estimated state after execution and navigation errors) stays solvable."""
 
     tol_km: object
     samples_per_orbit: int = 20
     from_orbits: float = 0.0
+    soft_per_km: Optional[float] = None
+
+    def __post_init__(self):
+        if self.soft_per_km is not None:
+            w = self.soft_per_km
+            if isinstance(w, bool) or not isinstance(w, (int, float)) or not math.isfinite(w) or w <= 0:
+                raise ValueError(f"Box.soft_per_km: expected a positive number (km/s of dv per km of violation) "
+                                 f"or None, got {w!r}")
 
     @property
     def per_axis(self) -> bool:
@@ -116,13 +135,17 @@ class ScpOutcome:
     terminal_residual: Optional[float] = None
     min_rn_model_km: Optional[float] = None
     timings: dict = field(default_factory=dict)
+    # max over the samples (and axes) of max(0, |p - ref| - tol) in the model at the final
+    # iterate, km (None without a box); > 0 only with a soft box (or a start outside the box:
+    # the sample at the first node is the given state)
+    max_box_violation_km: Optional[float] = None
 
     def as_dict(self) -> dict:
         """The solver block (SolveResult.as_dict-like)."""
         return {"status": self.status, "success": self.success, "iterations": self.subproblem_iterations,
                 "wall_s": self.wall_s, "build_s": self.build_s, "engine": "scp",
                 "scp_iterations": self.iterations, "max_defect_km": self.max_defect_km,
-                "history": self.history, "timings_s": self.timings}
+                "max_box_violation_km": self.max_box_violation_km, "history": self.history, "timings_s": self.timings}
 
 
 SUBSOLVERS = ("clarabel", "ipopt")
@@ -501,6 +524,18 @@ class KeepingSCP:
             ent, c0 = lin(k, Psi)
             S_aff.append((ent, P - c0))
         quad = []
+        # soft box slacks (Box.soft_per_km): columns after the node states, in units of the
+        # tolerance (s_ji = tol_i u_ji, u >= 0: the same scale as the box rows), objective
+        # coefficients w tol_i / vs (the objective is sum_k ||dv_k|| / vs)
+        soft = self.box.soft_per_km if self.box is not None else None
+        slack_cost = []
+        quad_slack = []  # per quad entry: its slack column (soft sphere) or None
+
+        def new_slack(cost):
+            slack_cost.append(cost)
+            return nw0 + len(slack_cost) - 1
+
+        nw0 = nw
         if self.box is not None:
             if self.box.per_axis:
                 tol = np.asarray(self.box.tol_km, float)
@@ -509,10 +544,23 @@ class KeepingSCP:
                         if not ent[i]:
                             continue
                         e = [(c, v / tol[i]) for c, v in ent[i]]
-                        add_row(e, (rf[i] - tol[i] - a0[i]) / tol[i], (rf[i] + tol[i] - a0[i]) / tol[i])
+                        lo, hi = (rf[i] - tol[i] - a0[i]) / tol[i], (rf[i] + tol[i] - a0[i]) / tol[i]
+                        if soft is None:
+                            add_row(e, lo, hi)
+                        else:  # lo - u <= row <= hi + u: two one-sided rows
+                            cs = new_slack(soft * tol[i] / vs)
+                            add_row(e + [(cs, -1.0)], -np.inf, hi)
+                            add_row(e + [(cs, 1.0)], lo, np.inf)
             else:
                 tol = float(self.box.tol_km)
                 quad = [(ent, (a0 - rf) / tol) for (ent, a0), rf in zip(S_aff, ref) if any(ent)]
+                quad_slack = [None if soft is None else new_slack(soft * tol / vs) for _ in quad]
+        ns = len(slack_cost)
+        nw = nw0 + ns
+        islack = np.arange(nw0, nw)
+        slack_cost = np.array(slack_cost)
+        if len(z_warm) < nw:
+            z_warm = np.concatenate([z_warm, np.zeros(nw - len(z_warm))])
         if self.min_rn:
             # the half-plane's normal: from the box reference when there is one (fixed over the
             # iterations; the iterate stays within the box of it), else from the current iterate
@@ -534,12 +582,12 @@ class KeepingSCP:
             add_row(ent[0], -(h - c0[0]), -(h - c0[0]))
         if self.subsolver == "clarabel":
             return self._clarabel(rows, cols, vals, np.array(lb), np.array(ub), r[0], quad, tol if quad else None,
-                                  nw, nz, ixi, n_eq)
+                                  nw, nz, ixi, n_eq, islack, slack_cost, quad_slack)
         A = ca.DM.triplet(rows, cols, ca.DM(vals), r[0], nw) if r[0] else ca.DM(0, nw)
         w = ca.MX.sym("w", nw)
         g = [ca.mtimes(A, w)]
         glb, gub = list(lb), list(ub)
-        for ent, a0 in quad:
+        for (ent, a0), cs in zip(quad, quad_slack or [None] * len(quad)):
             rows_q, cols_q, vals_q = [], [], []
             for i in range(3):
                 for c, v in ent[i]:
@@ -547,9 +595,13 @@ class KeepingSCP:
                     cols_q.append(c)
                     vals_q.append(v / tol)
             Aq = ca.DM.triplet(rows_q, cols_q, ca.DM(vals_q), 3, nw)
-            g.append(ca.sumsqr(ca.mtimes(Aq, w) + a0))
+            if cs is None:
+                g.append(ca.sumsqr(ca.mtimes(Aq, w) + a0))
+                gub.append(1.0)
+            else:  # |res| <= 1 + u (u >= 0) as the convex |res|^2 / (1 + u) - u <= 1
+                g.append(ca.sumsqr(ca.mtimes(Aq, w) + a0) / (1 + w[cs]) - w[cs])
+                gub.append(1.0)
             glb.append(-np.inf)
-            gub.append(1.0)
         zz = ca.reshape(w[:nz], 3, K)
         sg = w[nz : nz + K]
         epi = sg - ca.sqrt(ca.sum1(zz**2).T + eps**2) + eps
@@ -558,6 +610,8 @@ class KeepingSCP:
         gub += [np.inf] * K
         G = ca.vertcat(*g)
         f = ca.sum1(sg)
+        if ns:
+            f = f + ca.dot(ca.DM(slack_cost), w[nw0:nw])
         t_b = time.perf_counter()
         opts = {"print_time": False, "ipopt": {"print_level": 0, "sb": "yes", "tol": 1e-11, "acceptable_tol": 1e-9,
                                                 "max_iter": 3000, "mu_strategy": "adaptive",
@@ -567,6 +621,7 @@ class KeepingSCP:
         lbx = np.full(nw, -np.inf)
         ubx = np.full(nw, np.inf)
         lbx[nz : nz + K] = 0.0
+        lbx[nw0:nw] = 0.0
         if self.max_dv:
             ubx[nz : nz + K] = self.max_dv / vs
         t_s = time.perf_counter()
@@ -582,11 +637,13 @@ class KeepingSCP:
                                "iterations": int(stats["iter_count"]), "build_s": t_build, "solve_s": t_solve,
                                "rows": r[0] + len(quad) + K, "variables": nw, "n_eq": n_eq}
 
-    def _clarabel(self, rows, cols, vals, lb, ub, m, quad, tol, nw, nz, ixi, n_eq):
+    def _clarabel(self, rows, cols, vals, lb, ub, m, quad, tol, nw, nz, ixi, n_eq, islack=(), slack_cost=(),
+                  quad_slack=()):
         """The subproblem as a second-order cone program for Clarabel (exact ||dv_k||: no
-        smoothing): min sum sigma_k s.t. the equality rows (zero cone), the finite sides of the
-        inequality rows (nonnegative cone), (sigma_k, z_k) and (1, scaled sphere residual) in
-        second-order cones."""
+        smoothing): min sum sigma_k (+ the soft box's slack costs) s.t. the equality rows (zero
+        cone), the finite sides of the inequality rows and the slacks u >= 0 (nonnegative cone),
+        (sigma_k, z_k) and (1 + u_j, scaled sphere residual) in second-order cones (u_j the soft
+        sphere's slack, else 1)."""
         import clarabel
         import scipy.sparse as sp
 
@@ -599,6 +656,11 @@ class KeepingSCP:
         blocks = [G[eq], G[hi], -G[lo]]
         rhs = [lb[eq], ub[hi], -lb[lo]]
         cones = [clarabel.ZeroConeT(int(eq.sum())), clarabel.NonnegativeConeT(int(hi.sum() + lo.sum()))]
+        ns = len(islack)
+        if ns:  # u >= 0: s = 0 - (-I) u
+            blocks.append(sp.csr_matrix((-np.ones(ns), (np.arange(ns), islack)), shape=(ns, nw)))
+            rhs.append(np.zeros(ns))
+            cones.append(clarabel.NonnegativeConeT(ns))
         if self.max_dv:
             Ab = sp.csr_matrix((np.ones(K), (np.arange(K), nz + np.arange(K))), shape=(K, nw))
             blocks.append(Ab)
@@ -610,8 +672,9 @@ class KeepingSCP:
         blocks.append(sp.csr_matrix((-np.ones(4 * K), (r_e, c_e)), shape=(4 * K, nw)))
         rhs.append(np.zeros(4 * K))
         cones += [clarabel.SecondOrderConeT(4)] * K
-        for ent, a0 in quad:  # s = [1; Aq w + a0] -> rows [0; -Aq], b = [1; a0]
-            rq, cq, vq = [], [], []
+        for (ent, a0), cs in zip(quad, list(quad_slack) or [None] * len(quad)):
+            # s = [1 (+ u); Aq w + a0] -> rows [0 (-1 at u); -Aq], b = [1; a0]
+            rq, cq, vq = ([0], [cs], [-1.0]) if cs is not None else ([], [], [])
             for i in range(3):
                 for c, v in ent[i]:
                     rq.append(1 + i)
@@ -624,6 +687,8 @@ class KeepingSCP:
         b = np.concatenate(rhs)
         q = np.zeros(nw)
         q[nz : nz + K] = 1.0
+        if ns:
+            q[np.asarray(islack)] = slack_cost
         # proximal term PROX / 2 |z - z_bar|^2 (z = dv / (n L)): the minimum-Δv optimum of many
         # impulses is often not unique (Δv can move between impulses at the same total), and an
         # unregularized subproblem returned another optimum every iteration, so the node
@@ -729,6 +794,7 @@ class KeepingSCP:
             z_warm[3 * K : 4 * K] = np.linalg.norm(dv, axis=1) / self.vs + 1e-6
             if last_x is not None:
                 z_warm[3 * K : 4 * K] = last_x[3 * K : 4 * K]
+                z_warm = np.concatenate([z_warm, last_x[len(z_warm):]])  # the soft box's slacks
             self._zbar = (dv / self.vs).ravel()
             dv_new, dx, last_x, info = self._subproblem(nodes, dv, ev, ref, eps, hterm, z_warm)
             n_sub += info["iterations"]
@@ -757,6 +823,7 @@ class KeepingSCP:
         rn = None
         if len(P):
             rn = float(np.min(np.hypot(P[:, 0], P[:, 2])))
+        viol = self.box_violation(P, ref)
         t_imp = np.array([self.maps.t_of_s(self.s0 + t * self.Ts) for t in self.times])
         return ScpOutcome(times_s=t_imp, dv_kms=dv, total_dv_kms=float(np.sum(np.linalg.norm(dv, axis=1))),
                           iterations=len(hist), history=hist, nodes_lvlh=nodes, sample_t_s=self.sample_times_s(),
@@ -764,7 +831,23 @@ class KeepingSCP:
                           status=status, wall_s=time.perf_counter() - t0, build_s=self.build_s,
                           subproblem_iterations=n_sub, max_defect_km=max_def,
                           terminal_residual=None if hterm is None else hterm[0] * self.L, min_rn_model_km=rn,
-                          timings=timings)
+                          timings=timings, max_box_violation_km=viol)
+
+    def box_violation(self, P, ref, per_sample: bool = False):
+        """max(0, |p - ref| - tol) (km) over the samples and axes (the sphere: the 3-D distance);
+        ``per_sample``: the (m,) array of each sample's maximum over the axes instead. None without
+        a box."""
+        if self.box is None or ref is None:
+            return None
+        dev = np.asarray(P, float) - np.asarray(ref, float)
+        if self.box.per_axis:
+            v = np.max(np.abs(dev) - np.asarray(self.box.tol_km, float)[None, :], axis=1)
+        else:
+            v = np.linalg.norm(dev, axis=1) - float(self.box.tol_km)
+        v = np.maximum(v, 0.0)
+        if per_sample:
+            return v
+        return float(np.max(v)) if len(v) else 0.0
 
     # -------------------------------------------------------------- references in the model
     def coast_reference(self, x_ref_lvlh) -> np.ndarray:
