@@ -490,21 +490,27 @@ def correct(problem: Any, method: Optional[str] = None, *, verify_orbits: Option
 
 
 def solve(problem: Any, *, solver: Any = None, compare_warm_start: Optional[bool] = None, verify: bool = True,
-          progress: Optional[Callable[[str], None]] = None):
+          progress: Optional[Callable[[str], None]] = None, workers: Optional[int] = None, scheduler: Optional[str] = None):
     """Solve the design section and verify it in truth; returns the
     :class:`formopt.design.DesignResult` (``.to_dict()`` is ``formopt solve``'s result.json).
 
     ``solver``: Ipopt options over the design's solver config (``{"max_iter": 200}``), a config
     name or path, or ``{"name": ..., "options": {...}}``. ``compare_warm_start``: None = as the
-    design says. A failed solve is a result with ``status == "failed"``, never an exception."""
+    design says. ``workers`` / ``scheduler``: where a receding-horizon keeping design's Monte
+    Carlo runs go (local processes, default the number of cores; a Dask scheduler address or
+    "local"). A failed solve is a result with ``status == "failed"``, never an exception."""
     from .design import solve_problem
+
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise _input_error(ConfigError(f"workers: expected a positive integer, got {workers!r}"))
 
     _flag(compare_warm_start, "compare_warm_start", none_ok=True)
     _flag(verify, "verify")
     p = _with_solver(_problem(problem), solver)
     _needs_design(p)
     try:
-        return solve_problem(p, progress, compare_warm_start=compare_warm_start, verify=verify)
+        return solve_problem(p, progress, compare_warm_start=compare_warm_start, verify=verify, workers=workers,
+                             scheduler=scheduler)
     except ConfigError as exc:
         raise _input_error(exc) from None
 

@@ -30,6 +30,7 @@ from .models import MODEL_NAMES
 from .problem import Problem, ProblemError, load_problem
 from .progress import Progress
 from .propagate import Trajectory
+from .report.receding import receding_lines
 from .results import dv_text
 from .tasks import (CORRECT_METHODS, SOLVE_FOR, IntegrationFailure, TaskFailure, correct_document, native_stderr,
                     propagate_document, run_correct, run_propagate)
@@ -412,6 +413,9 @@ def _solve_figures(problem: Problem, res: dict, strategies: list) -> dict:
         figs["errors.png"] = lambda p: plots.errors_figure(
             p, errs, title + ": truth position after the last impulse minus its first orbit (closed) repeated")
     figs.update(plots.keeping_figures(res, title))  # box_errors.png, dv_timeline.png ({} otherwise)
+    from .report.receding import receding_figures
+
+    figs.update(receding_figures(res, title))  # receding_distributions.png, receding_envelope.png
     return figs
 
 
@@ -515,8 +519,10 @@ def _solve_lines(out: Terminal, res: dict, min_rn_km: Optional[float] = None) ->
     out(f"{_solver_label(s)}: {s['status']}, {s['iterations']} iterations, {s['wall_s']:.3f} s over {s.get('solves', 1)} solve(s)")
     for d in res["deputies"]:
         t = d.get("truth", {})
-        out(f"{d['name']}: total dv {dv_text(d.get('total_dv_mps'))}; truth drift "
-            f"{fmt(t.get('along_track_drift_m_per_orbit'), '.4f')} m/orbit; passed: {t.get('passed')}")
+        drift = t.get("along_track_drift_m_per_orbit")
+        what = "mean over the runs" if d.get("mode") == "receding" else ""
+        out(f"{d['name']}: total dv {dv_text(d.get('total_dv_mps'))}{' (' + what + ')' if what else ''}; "
+            + (f"truth drift {fmt(drift, '.4f')} m/orbit; " if drift is not None else "") + f"passed: {t.get('passed')}")
         out("  initial LVLH " + " ".join(f"{v: .9e}" for v in d["initial_lvlh"]))
         imps = d.get("impulses", [])
         shown, rest = _shown_impulses(imps)
@@ -525,6 +531,8 @@ def _solve_lines(out: Terminal, res: dict, min_rn_km: Optional[float] = None) ->
         if rest:
             out(f"  ... {rest} more (result.json): {len(imps)} impulses, the {len(shown)} largest shown")
         for line in _long_keeping_lines(d, min_rn_km) if res.get("type") == "keeping" else []:
+            out(line)
+        for line in receding_lines(d):
             out(line)
         a = d.get("analytical")
         if a:
@@ -554,6 +562,8 @@ def _min_rn_required(problem: Problem) -> Optional[float]:
 def _run_design(args, command: str) -> int:
     from .design import compare_problem, solve_problem
 
+    if command == "solve" and args.workers is not None and not 1 <= args.workers <= MAX_WORKERS:
+        raise ConfigError(f"--workers: expected an integer in [1, {MAX_WORKERS}], got {args.workers}")
     check_out_dir(args.out)
     problem = _load(args.file)
     if "design" not in problem.sections:
@@ -562,7 +572,8 @@ def _run_design(args, command: str) -> int:
     if args.verbose:
         os.environ["FORMOPT_IPOPT_PRINT_LEVEL"] = "5"
     cmp = compare_problem(problem, prog) if command == "compare" else None
-    res = (cmp["result"] if cmp else solve_problem(problem, prog)).to_dict()  # compare: + analytical_methods, comparison
+    kw = {"workers": args.workers, "scheduler": args.scheduler} if command == "solve" else {}
+    res = (cmp["result"] if cmp else solve_problem(problem, prog, **kw)).to_dict()  # compare: + analytical_methods, comparison
     prog.done()
     out = Terminal(args.quiet)
     _solve_lines(out, res, _min_rn_required(problem))
@@ -742,6 +753,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     so = sub.add_parser("solve", help="solve the problem's design section with Ipopt and verify in truth", parents=[common, outp])
     so.add_argument("file")
+    so.add_argument("--workers", type=int, help="receding-horizon keeping: processes for the Monte Carlo runs (default: the cores)")
+    so.add_argument("--scheduler", help="receding-horizon keeping: run the Monte Carlo runs on Dask (tcp://HOST:PORT or 'local')")
     so.set_defaults(func=cmd_solve)
     co = sub.add_parser("compare", help="analytical vs optimized: dv and truth drift per orbit", parents=[common, outp])
     co.add_argument("file")

@@ -1,6 +1,12 @@
-"""Where sweep cases run: a local process pool (default) or a Dask distributed cluster.
+"""Where many independent cases run: a local process pool (default) or a Dask distributed cluster.
 
-Both have the same small interface, so the runner does not care which it drives:
+The cases of a sweep (formopt.sweep.worker.run_case) and the Monte Carlo runs of a
+receding-horizon keeping design (formopt.design.receding.run_payload) go through here. An
+executor runs ONE case function named ``"module:function"`` (``call``; imported by name in each
+worker process: this module imports no formopt layer above the constants), which takes a payload
+dict with ``index`` and ``key`` and returns a record dict; it must not raise (an exception in it
+becomes an "error" record here too). Both executors have the same small interface, so a caller
+does not care which it drives:
 ``submit(payload)``; ``next_result(timeout)`` -> (payload, record) or None when nothing finished
 in ``timeout`` seconds; ``running`` (cases submitted and not yet returned); ``close(cancel)``.
 
@@ -29,10 +35,26 @@ from collections import deque
 from multiprocessing.connection import wait
 from typing import Optional
 
-from .worker import run_case
+
+def resolve(call: str):
+    """The case function of ``"module:function"``."""
+    import importlib
+
+    mod, _, fn = call.partition(":")
+    return getattr(importlib.import_module(mod), fn)
 
 
-def _worker_main(conn) -> None:
+def run_named(call: str, payload: dict) -> dict:
+    """Run the case function ``call`` on ``payload``; an exception becomes an "error" record."""
+    try:
+        return resolve(call)(payload)
+    except Exception as exc:  # noqa: BLE001 - a case must never take the pool down
+        return {"index": payload.get("index"), "key": payload.get("key"), "status": "error", "metrics": {},
+                "error": f"{type(exc).__name__}: {' '.join(str(exc).split())}"[:500], "wall_s": float("nan"),
+                "worker": "", "builds": 0}
+
+
+def _worker_main(conn, call: str) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     while True:
         try:
@@ -41,7 +63,7 @@ def _worker_main(conn) -> None:
             return
         if payload is None:
             return
-        conn.send(run_case(payload))
+        conn.send(run_named(call, payload))
 
 
 DEPTH = 2
@@ -54,7 +76,8 @@ class LocalPool:
 
     kind = "local"
 
-    def __init__(self, workers: Optional[int] = None):
+    def __init__(self, call: str, workers: Optional[int] = None):
+        self.call = call
         self.n = max(1, int(workers or os.cpu_count() or 1))
         self.ctx = mp.get_context("spawn")
         self.queue: deque = deque()
@@ -71,7 +94,7 @@ class LocalPool:
 
     def _start(self) -> dict:
         parent, child = self.ctx.Pipe()
-        proc = self.ctx.Process(target=_worker_main, args=(child,), daemon=True)
+        proc = self.ctx.Process(target=_worker_main, args=(child, self.call), daemon=True)
         proc.start()
         child.close()
         return {"proc": proc, "conn": parent, "inflight": deque(), "done": 0}
@@ -126,8 +149,8 @@ class LocalPool:
         self.deaths += 1
         self.results += s["done"]
         if s["done"] == 0 and self.results == 0 and self.deaths >= 3 * self.n:
-            raise RuntimeError(f"sweep workers exit before running any case ({how}); in a script, start the sweep "
-                               "under `if __name__ == '__main__':` (processes are spawned)")
+            raise RuntimeError(f"worker processes exit before running any case ({how}); in a script, start the "
+                               "sweep or the Monte Carlo runs under `if __name__ == '__main__':` (processes are spawned)")
         payload = s["inflight"].popleft()
         self.queue.extendleft(reversed(s["inflight"]))   # not started: back to the queue, no attempt spent
         s["inflight"].clear()
@@ -173,11 +196,12 @@ class DaskExecutor:
 
     kind = "dask"
 
-    def __init__(self, scheduler: str, workers: Optional[int] = None):
+    def __init__(self, call: str, scheduler: str, workers: Optional[int] = None):
+        self.call = call
         try:
             from dask.distributed import Client, LocalCluster, as_completed
         except ImportError:
-            from ..constants import ConfigError
+            from .constants import ConfigError
 
             raise ConfigError('--scheduler: Dask is not installed (pip install "formopt[dask]")') from None
         self._as_completed = as_completed
@@ -192,7 +216,7 @@ class DaskExecutor:
             try:
                 self.client = Client(scheduler, timeout="10s")
             except (OSError, TimeoutError) as exc:
-                from ..constants import ConfigError
+                from .constants import ConfigError
 
                 raise ConfigError(f"--scheduler: cannot reach the Dask scheduler at {scheduler} ({exc})") from None
             nw = len(self.client.scheduler_info().get("workers", {}))
@@ -213,7 +237,7 @@ class DaskExecutor:
 
     def submit(self, payload: dict) -> None:
         """Submit one case payload as a Dask task (not pure: a retried case runs again)."""
-        fut = self.client.submit(run_case, payload, pure=False, key=f"formopt-case-{payload['key']}-{payload.get('attempt', 1)}")
+        fut = self.client.submit(run_named, self.call, payload, pure=False, key=f"formopt-case-{payload['key']}-{payload.get('attempt', 1)}")
         self.futures[fut.key] = (fut, payload)
         self.ac.add(fut)
 
@@ -249,15 +273,16 @@ class DaskExecutor:
         self.futures.clear()
 
 
-def make_executor(workers: Optional[int] = None, scheduler: Optional[str] = None):
-    """LocalPool by default; DaskExecutor for --scheduler local | tcp://host:port."""
+def make_executor(call: str, workers: Optional[int] = None, scheduler: Optional[str] = None):
+    """The executor of the case function ``call`` ("module:function"): LocalPool by default;
+    DaskExecutor for --scheduler local | tcp://host:port."""
     if scheduler:
         if scheduler != "local" and not scheduler.startswith(("tcp://", "tls://", "inproc://", "ucx://")):
-            from ..constants import ConfigError
+            from .constants import ConfigError
 
             raise ConfigError(f"--scheduler: expected 'local' or an address like tcp://host:8786, got {scheduler!r}")
-        return DaskExecutor(scheduler, workers)
-    return LocalPool(workers)
+        return DaskExecutor(call, scheduler, workers)
+    return LocalPool(call, workers)
 
 
-__all__ = ["LocalPool", "DaskExecutor", "make_executor"]
+__all__ = ["LocalPool", "DaskExecutor", "make_executor", "resolve", "run_named"]

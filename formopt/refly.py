@@ -11,7 +11,7 @@ flies every deputy's optimized design with the very code of the solve's truth ch
 - keeping / reconfiguration: ``initial_lvlh`` with its impulses over the horizon and the drift
   window after the last impulse, the problem type's requirement judged as in the solve
   (``check_flight``: reconfiguration against ``target_lvlh``; box keeping against the nominal
-  curve of ``reference_lvlh`` (long keeping, formopt.design.keeping.reference_curve_from_document:
+  curve of ``reference_lvlh`` (long keeping, formopt.design.references.reference_curve_from_document:
   its rate and curve parameters) or else the coasting state ``analytical.reference_lvlh``, with
   the deputy's own ``tolerance_km`` (the per-axis box the design used; a size fraction made km)
   and the passive-safety bound ``requirement.min_rn_separation_km`` (or
@@ -331,9 +331,9 @@ def _spec(doc: dict, truth: dict, path: str, verify_orbits: Optional[float] = No
 
 def _box_reference(dep: dict, chief: Chief, path: str):
     """The box reference the design's truth check flew against, from the deputy block alone: the
-    nominal curve of ``reference_lvlh`` (formopt.design.keeping.reference_curve_from_document),
+    nominal curve of ``reference_lvlh`` (formopt.design.references.reference_curve_from_document),
     else the coasting LVLH state ``analytical.reference_lvlh``."""
-    from .design.keeping import reference_curve_from_document
+    from .design.references import reference_curve_from_document
 
     try:
         curve = reference_curve_from_document(dep, chief)
@@ -407,6 +407,8 @@ def _fly_deputy(doc: dict, k: int, chief: Chief, rate: str, orbits: Optional[flo
     dep = doc["deputies"][k]
     name = _field(dep, "name", path)
     truth = _field(dep, "truth", path)
+    if dep.get("mode") == "receding":
+        return _verify_receding(doc, k, chief, rate)
     if not isinstance(truth, dict) or truth.get("verified") is False:
         raise ResultFileError(f"{path}.truth: the result was solved without verification (nothing stored to compare)")
     L = _number(doc, "length_scale_km", "")
@@ -451,6 +453,76 @@ def _fly_deputy(doc: dict, k: int, chief: Chief, rate: str, orbits: Optional[flo
         if f is not None:
             v.figures.append(f)
     return v, now.positions
+
+
+def _nested_figures(prefix: str, stored: dict, now: dict) -> list:
+    """One figure per number or numeric list of ``stored``, at any depth of mappings
+    (``box_error_km.radial.rms``)."""
+    out = []
+    now = now if isinstance(now, dict) else {}
+    for k, v in (stored or {}).items():
+        if isinstance(v, bool) or isinstance(v, str) or v is None:
+            continue
+        w = now.get(k)
+        if isinstance(v, dict):
+            out += _nested_figures(f"{prefix}{k}.", v, w)
+        elif isinstance(v, (int, float, list)):
+            out.append(Figure(f"{prefix}{k}", v, w, rel_diff(v, w)))
+    return out
+
+
+RECEDING_RUN_FIGURES = ("total_dv_mps", "box_error_km", "box_exceedance_fraction", "min_rn_separation_km",
+                        "min_separation_km", "final_lvlh")
+
+
+def _verify_receding(doc: dict, k: int, chief: Chief, rate: str):
+    """A receding-horizon keeping deputy (formopt.design.receding): every run's executed impulses
+    flown again over its stored windows (formopt.design.receding.refly_run), its figures, the
+    distribution over the runs (summarize_runs) and the verdict (judge) recomputed."""
+    from .design import closed_loop as cl, receding as rh, references
+
+    path = f"deputies[{k}]"
+    dep = doc["deputies"][k]
+    name, truth = dep["name"], dep["truth"]
+    runs = _field(dep, "runs", path)
+    x0 = _vector(dep, "initial_lvlh", path, 6)
+    T = chief.period
+    H = _number(doc, "horizon_orbits", "")
+    problem = SimpleNamespace(chief=chief, frame_rate=rate, body=chief.body)
+    try:
+        curve = references.curve_from_document(dep, problem, H * T)
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ResultFileError(f"{path}.reference_lvlh: {exc}") from None
+    tol = _tolerance(dep.get("tolerance_km"), f"{path}.tolerance_km")
+    tol_d = {a: float(v) for a, v in zip(AXES, tol)} if np.ndim(tol) == 1 else float(tol)
+    t_from = _number(dep, "box_from_s", path)
+    rec = doc.get("receding") or {}
+    zero = all(float(v) == 0.0 for v in (rec.get("errors") or {}).values())
+    v = DeputyVerification(name=name, kind="receding", passed_stored=truth.get("passed"))
+    now_runs = []
+    for j, r in enumerate(runs):
+        if r.get("status") != "ok":
+            now_runs.append(r)
+            continue
+        if "windows" not in r:
+            raise ResultFileError(f"{path}.runs[{j}].windows: missing")
+        try:
+            now = cl.refly_run(problem, x0, r, curve, t_from, tol)
+        except (RuntimeError, ArithmeticError, ValueError) as exc:
+            v.error = f"run {j}: truth flight failed: {exc}"[:300]
+            return v, None
+        v.figures += _nested_figures(f"runs[{j}].", {key: r.get(key) for key in RECEDING_RUN_FIGURES}, now)
+        now_runs.append({**r, **now})
+    days = H * T / 86400.0
+    st = rh.summarize_runs(now_runs, days)
+    stored = {key: dep.get(key) for key in ("dv_per_day_mps", "dv_per_year_mps", "box_error_km", "box_exceedance_fraction")}
+    v.figures += _nested_figures("", stored, st)
+    pos_tol = float((truth.get("tolerances") or {}).get("position_km", 0.0))
+    v.passed_recomputed = not rh.judge(name, st, now_runs, tol_d, pos_tol, zero, safety_bound(doc))
+    f = _reference_figure(dep, curve)
+    if f is not None:
+        v.figures.append(f)
+    return v, None
 
 
 def verify_result(doc_or_path, orbits: Optional[float] = None, rtol: float = RTOL) -> VerifyResult:

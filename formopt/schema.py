@@ -134,6 +134,25 @@ FIELDS: tuple[Field, ...] = (
     F("design.safety.min_rn_separation_km", "km", "(required)", "> 0",
       "minimum distance from the chief in the radial / cross-track plane at every box sample (e/i-vector "
       "separation; linearized about each iterate, checked again in truth)"),
+    F("design.mode", "-", "plan", "plan | receding",
+      "keeping: plan = one plan over the horizon; receding = plan over receding.plan_orbits, execute "
+      "receding.execute_orbits in truth with execution errors, navigate, replan, to the horizon (formopt.design.receding)"),
+    F("design.receding", "-", "(required with mode receding)", "mapping", "keeping, mode receding: the closed loop and its "
+      "Monte Carlo runs (on the sweep executors: `formopt solve --workers N`, `--scheduler`)"),
+    F("design.receding.plan_orbits", "chief orbits", "(required)", ">= 2 impulse intervals of a periodic schedule",
+      "length of each plan (the scp engine over the schedule's impulses in the window)"),
+    F("design.receding.execute_orbits", "chief orbits", "(required)", "> 0, <= plan_orbits",
+      "part of each plan executed before replanning"),
+    F("design.receding.runs", "-", "1", "integer in [1, 10000]", "Monte Carlo runs (one when every error is zero)"),
+    F("design.receding.seed", "-", "0", "integer >= 0", "run r of deputy d draws from numpy default_rng([seed, r, d])"),
+    F("design.receding.errors", "-", "all 0", "mapping", "1-sigma Gaussian errors (formopt.design.closed_loop)"),
+    F("design.receding.errors.maneuver_magnitude_pct", "%", "0", ">= 0, < 100", "|dv| scaled by 1 + N(0, pct/100)"),
+    F("design.receding.errors.maneuver_pointing_deg", "deg", "0", ">= 0, <= 90",
+      "dv direction tilted by a 2-D Gaussian of this sigma per transverse axis"),
+    F("design.receding.errors.nav_position_m", "m", "0", ">= 0",
+      "estimated LVLH position error per axis, drawn at every replanning"),
+    F("design.receding.errors.nav_velocity_mmps", "mm/s", "0", ">= 0",
+      "estimated LVLH velocity error per axis, drawn at every replanning"),
     F("design.solver", "-", "solver_ipopt", "configs/solver_*.yaml name, a path (relative: to the problem file's folder) "
       "or a mapping {name, options}", "Ipopt settings"),
     F("design.solver.name", "-", "solver_ipopt", "as design.solver", "the solver config the options override"),

@@ -577,6 +577,16 @@ def run_task(problem: Problem, task: str, options: Optional[dict] = None) -> dic
                 if not isinstance(v, bool) and not (key == "compare_warm_start" and v is None):
                     raise ConfigError(f"options.{key}: expected true or false, got {short(v)}")
                 kw[key] = v
+        if "workers" in opts:
+            v = opts.pop("workers")
+            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                raise ConfigError(f"options.workers: expected a positive integer, got {short(v)}")
+            kw["workers"] = v
+        if "scheduler" in opts:
+            v = opts.pop("scheduler")
+            if not isinstance(v, str) or not v:
+                raise ConfigError(f"options.scheduler: expected 'local' or tcp://HOST:PORT, got {short(v)}")
+            kw["scheduler"] = v
         _no_more(opts, task)
         if "design" not in problem.sections:
             raise ConfigError("design: missing (the problem has no design section to solve)")

@@ -99,6 +99,34 @@ def _set(path: str, value):
 
 NAN, INF = float("nan"), float("inf")
 
+RECEDING = {"type": "keeping", "model": "truth", "horizon_orbits": 4, "impulses": {"every_orbits": 0.5},
+             "requirement": {"type": "box", "reference": "nominal",
+                             "tolerance_km": {"radial": 0.005, "along_track": 0.03, "cross_track": 0.005}},
+             "mode": "receding", "receding": {"plan_orbits": 2, "execute_orbits": 1}}
+RECEDING_BAD = [  # (id, design fields over RECEDING, the field the message must name)
+    ("missing", {"receding": None}, "design.receding"),
+    ("not_a_mapping", {"receding": [2, 1]}, "design.receding"),
+    ("mode_bogus", {"mode": "mpc"}, "design.mode"),
+    ("without_mode", {"mode": "plan"}, "design.receding"),
+    ("execute_gt_plan", {"receding": {"plan_orbits": 2, "execute_orbits": 3}}, "design.receding.execute_orbits"),
+    ("plan_one_interval", {"receding": {"plan_orbits": 0.75, "execute_orbits": 0.5}}, "design.receding.plan_orbits"),
+    ("plan_missing", {"receding": {"execute_orbits": 1}}, "design.receding.plan_orbits"),
+    ("execute_nan", {"receding": {"plan_orbits": 2, "execute_orbits": NAN}}, "design.receding.execute_orbits"),
+    ("runs_zero", {"receding": {"plan_orbits": 2, "execute_orbits": 1, "runs": 0}}, "design.receding.runs"),
+    ("runs_huge", {"receding": {"plan_orbits": 2, "execute_orbits": 1, "runs": 10 ** 9}}, "design.receding.runs"),
+    ("seed_float", {"receding": {"plan_orbits": 2, "execute_orbits": 1, "seed": 1.5}}, "design.receding.seed"),
+    ("error_negative", {"receding": {"plan_orbits": 2, "execute_orbits": 1, "errors": {"nav_position_m": -1}}},
+     "design.receding.errors.nav_position_m"),
+    ("error_unknown", {"receding": {"plan_orbits": 2, "execute_orbits": 1, "errors": {"nav_pos_m": 1}}},
+     "design.receding.errors.nav_pos_m"),
+    ("error_magnitude_100", {"receding": {"plan_orbits": 2, "execute_orbits": 1, "errors": {"maneuver_magnitude_pct": 100}}},
+     "design.receding.errors.maneuver_magnitude_pct"),
+    ("unknown_key", {"receding": {"plan_orbits": 2, "execute_orbits": 1, "horizon": 3}}, "design.receding.horizon"),
+    ("no_drift", {"requirement": {"type": "no_drift"}}, "design.requirement.type"),
+    ("free_times", {"impulses": {"count": 2, "free_times": True}, "requirement": {
+        "type": "box", "tolerance_km": 0.01, "from_orbits": 2}}, "design.impulses"),
+]
+
 # (id, edit of BASE, the field the message must name)
 BAD_VALUES = [
     ("lvlh_r_nan", _set("deputies.0.lvlh.r_km", [NAN, 0.0, 1.0]), "deputies[0].lvlh.r_km[0]"),
@@ -140,6 +168,7 @@ BAD_VALUES = [
     ("impulses_count_huge", _set("design", {"type": "keeping", "model": "hcw", "horizon_orbits": 1,
                                             "impulses": {"count": 10 ** 6, "free_times": True},
                                             "requirement": {"type": "no_drift"}}), "design.impulses.count"),
+    *[(f"receding_{k}", _set("design", {**RECEDING, **v}), f) for k, v, f in RECEDING_BAD],
     ("too_many_deputies", _set("deputies", [{"name": f"d{k}", "lvlh": {"r_km": [0.5, 0, 1], "v_kms": [0, 0, 0]}}
                                             for k in range(5)]), "MAX_DEPUTIES"),  # with MAX_DEPUTIES patched to 4
 ]
@@ -267,6 +296,8 @@ FLAG_CASES = [
     ("correct", ["--method", "hcw", "--solve-for", "vy"], "--solve-for"),
     ("correct", ["--method", "energy", "--solve-for", "q"], "--solve-for"),
     ("solve", ["--bogus-flag"], "--bogus-flag"),
+    ("solve", ["--workers", "0"], "--workers"),
+    ("solve", ["--workers", "x"], "--workers"),
 ]
 
 

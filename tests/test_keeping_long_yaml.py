@@ -50,7 +50,7 @@ def test_horizon_days_and_periodic_schedule():
 
 
 def test_draconitic_schedule_keeps_the_argument_of_latitude():
-    from formopt.design.keeping import chief_latitude_rate
+    from formopt.flight import chief_latitude_rate
 
     p, s = spec_of(helix(impulses={"every_orbits": 0.5, "offset_orbits": 0.25, "unit": "draconitic"}))
     T = p.chief.period
@@ -123,7 +123,7 @@ def test_short_helix_kept_and_flown_in_truth(tmp_path):
     assert len(ref["t_s"]) >= 20 * d["horizon_orbits"] and ref["t_s"][0] == 0 and ref["t_s"][-1] == pytest.approx(H_s)
     assert np.shape(ref["r_km"]) == (len(ref["t_s"]), 3)
     assert ref["kind"] == "nominal" and ref["rate_rad_s"] > 0
-    from formopt.design.keeping import reference_curve_from_document
+    from formopt.design.references import reference_curve_from_document
 
     curve = reference_curve_from_document(dep, problem_from_mapping(helix()).chief)  # what formopt verify needs
     np.testing.assert_allclose(curve(np.array(ref["t_s"])), np.array(ref["r_km"]), rtol=0, atol=1e-12)

@@ -147,7 +147,7 @@ def test_safety_bound_is_judged_and_must_be_stored(helix_day, tmp_path, capsys):
 
 def test_trajectory_is_the_flight_the_truth_check_judged(helix_day):
     res, doc = helix_day
-    from formopt.design.keeping import reference_curve_from_document
+    from formopt.design.references import reference_curve_from_document
     from formopt.refly import chief_from_document
 
     dep = doc["deputies"][0]

@@ -444,11 +444,12 @@ def test_extending_a_grid_reuses_finished_cases(local_run, tmp_path):
 
 
 def test_pool_replaces_workers_that_died_idle():
-    from formopt.sweep.executors import LocalPool
+    from formopt.executors import LocalPool
     from formopt.sweep.runner import _payload
+    from formopt.sweep.worker import CALL
 
     spec = sweep_from_mapping(copy.deepcopy(SMALL))
-    pool = LocalPool(2)
+    pool = LocalPool(CALL, 2)
     try:
         for s in pool.slots:
             s["proc"].kill()

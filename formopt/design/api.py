@@ -19,7 +19,7 @@ from ..problem import Problem
 from ..truth_check import verify_in_truth
 from .common import say
 from .format import compare_columns, compare_heading, compare_rows, table
-from .registry import problem_type
+from .registry import problem_type, solver_of
 from .results import DesignResult
 from .spec import DesignSpec, parse_design
 
@@ -29,21 +29,27 @@ class SolveOptions:
     """How much of a design run to do. ``compare_warm_start``: None = as the design section says
     (shooting: also solve from the given state), False = skip that second solve, True = do it;
     ``verify``: fly the designs in truth (False: the truth blocks say ``verified: false`` and no
-    check can fail the run)."""
+    check can fail the run); ``workers`` / ``scheduler``: where the Monte Carlo runs of a
+    receding-horizon keeping design go (formopt.executors.make_executor: local processes,
+    default the number of cores; a Dask scheduler address or "local")."""
 
     compare_warm_start: Optional[bool] = None
     verify: bool = True
+    workers: Optional[int] = None
+    scheduler: Optional[str] = None
 
 
 def solve_problem(problem: Problem, progress: Optional[Callable[[str], None]] = None, *,
-                  compare_warm_start: Optional[bool] = None, verify: bool = True) -> DesignResult:
+                  compare_warm_start: Optional[bool] = None, verify: bool = True, workers: Optional[int] = None,
+                  scheduler: Optional[str] = None) -> DesignResult:
     """Solve the problem's ``design:`` section and verify it in truth; returns the typed result.
 
     Never raises for a solver failure or a failed truth check: those give ``status: failed``
     (with ``failures``). Raises ConfigError for a malformed design section."""
     spec = parse_design(problem.sections.get("design"), problem)
     t_start = time.perf_counter()
-    res = problem_type(spec.type).solve(problem, spec, progress, SolveOptions(compare_warm_start, bool(verify)))
+    res = solver_of(spec).solve(problem, spec, progress,
+                                        SolveOptions(compare_warm_start, bool(verify), workers, scheduler))
     res.wall_s_total = time.perf_counter() - t_start
     return res
 

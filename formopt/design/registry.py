@@ -16,6 +16,10 @@ A problem-type module provides:
 - ``solve(problem, spec, progress, options) -> DesignResult``;
 - ``analytical_methods_apply``: whether ``formopt compare`` lists every one-impulse
   analytical correction beside the optimized design.
+
+A type may have *modes* (``design.mode``, parsed by the type): another way to solve the same
+problem, one module each with ``solve(problem, spec, progress, options)``, named in ``modes``
+(keeping: ``receding``, formopt.design.receding). :func:`solver_of` picks the module.
 """
 from __future__ import annotations
 
@@ -29,13 +33,15 @@ class ProblemType:
     name: str
     module: str        # formopt.design.<module>
     description: str   # one line (docs/schema.md)
+    modes: tuple = ()  # ((mode, formopt.design.<module>), ...): design.mode values solved by another module
 
 
 REGISTRY: dict[str, ProblemType] = {
     "shooting": ProblemType("shooting", "formopt.design.shooting",
                             "drift-free / periodic initial conditions by shooting (one insertion impulse at t = 0)"),
     "keeping": ProblemType("keeping", "formopt.design.keeping",
-                           "minimum-dv impulses that meet a keeping requirement (energy_match, no_drift, box)"),
+                           "minimum-dv impulses that meet a keeping requirement (energy_match, no_drift, box)",
+                           modes=(("receding", "formopt.design.receding"),)),
     "reconfiguration": ProblemType("reconfiguration", "formopt.design.reconfiguration",
                                    "minimum-dv impulses to a target relative orbit at the end of the horizon"),
 }
@@ -48,4 +54,11 @@ def problem_type(name: str) -> ModuleType:
     return importlib.import_module(REGISTRY[name].module)
 
 
-__all__ = ["ProblemType", "REGISTRY", "TYPES", "problem_type"]
+def solver_of(spec) -> ModuleType:
+    """The module whose ``solve`` solves the parsed design ``spec``: its mode's, else its type's."""
+    modes = dict(REGISTRY[spec.type].modes)
+    mode = getattr(spec, "mode", None)
+    return importlib.import_module(modes[mode]) if mode in modes else problem_type(spec.type)
+
+
+__all__ = ["ProblemType", "REGISTRY", "TYPES", "problem_type", "solver_of"]

@@ -240,6 +240,7 @@ class DesignResult(Mapping):
     analytical_methods: Any = ABSENT                    # compare
     comparison: Any = ABSENT                            # compare: {"columns", "rows"} (formopt.design.format)
     header: Any = ABSENT                                # problem_header(problem, spec): what re-flies it
+    receding: Any = ABSENT                              # keeping, mode receding: settings, runs flown, executor
     chief_obj: Any = field(default=None, repr=False)    # the problem's Chief (describe()); not in the document
 
     # ------------------------------------------------------------ derived blocks
@@ -291,6 +292,7 @@ class DesignResult(Mapping):
         d["deputies"] = [x.to_dict() for x in self.deputies]
         _put(d, "warm_start_comparison", self.warm_start_comparison)
         _put(d, "min_separation_truth_km", self.min_separation_truth_km)
+        _put(d, "receding", self.receding)
         d["solver"] = self.solver
         d["analytical"] = self.analytical_summary()
         d["total_dv_mps"] = self.total_dv_mps

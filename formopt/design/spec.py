@@ -95,6 +95,8 @@ class DesignSpec:
     engine: str = "full_nlp"                # keeping: full_nlp (formopt.nlp.keeping) | scp (formopt.nlp.keeping_scp)
     engine_given: str = "auto"
     min_rn_separation_km: Optional[float] = None  # keeping: design.safety.min_rn_separation_km
+    mode: str = "plan"                      # keeping: plan (one NLP over the horizon) | receding (formopt.design.receding)
+    receding: Any = None                    # keeping, mode receding: formopt.design.receding.RecedingSpec
 
     @property
     def nlp_steps_per_orbit(self) -> int:

@@ -30,7 +30,7 @@ from ..results import dv_text  # noqa: E402
 DPI = 110
 
 
-def _finish(fig, path: Path, title: str) -> None:
+def finish(fig, path: Path, title: str) -> None:
     """Title (wrapped at 90 characters), layout, write at DPI, close: the end of every figure."""
     fig.suptitle(textwrap.fill(title, 90))
     fig.tight_layout()
@@ -64,7 +64,7 @@ def orbit_figure(path: Path, series: Sequence[dict], title: str) -> None:
     axes[0].set_title("in-plane (x vs y)")
     axes[1].set_title("radial / cross-track (z vs x)")
     axes[2].set_title("along-track / cross-track (z vs y)")
-    _finish(fig, path, title)
+    finish(fig, path, title)
 
 
 def errors_figure(path: Path, series: Sequence[dict], title: str) -> None:
@@ -82,7 +82,7 @@ def errors_figure(path: Path, series: Sequence[dict], title: str) -> None:
         ax.grid(True, alpha=0.3)
     axes[1].legend(fontsize=8, loc="best")
     axes[-1].set_xlabel("time [chief orbits]")
-    _finish(fig, path, title)
+    finish(fig, path, title)
 
 
 def dv_unit(top_mps: float) -> tuple[str, float]:
@@ -144,7 +144,7 @@ def box_error_figure(path: Path, series: Sequence[dict], title: str) -> None:
         ax.grid(True, which="both", alpha=0.3)
     axes[0].legend(fontsize=8, loc="lower right")
     axes[-1].set_xlabel("time [days]  (per chief orbit: the largest error in truth; dashed: box half-size)")
-    _finish(fig, path, title)
+    finish(fig, path, title)
 
 
 def dv_timeline_figure(path: Path, series: Sequence[dict], title: str) -> None:
@@ -167,7 +167,7 @@ def dv_timeline_figure(path: Path, series: Sequence[dict], title: str) -> None:
     for ax in (a1, a2):
         ax.grid(True, alpha=0.3)
     a2.legend(fontsize=8, loc="upper left")
-    _finish(fig, path, title)
+    finish(fig, path, title)
 
 
 def keeping_figures(res: dict, title: str) -> dict:

@@ -32,10 +32,11 @@ import time
 from pathlib import Path
 from typing import Optional
 
+from ..executors import make_executor
 from ..io import short, to_json, write_file_atomic
 from ..progress import CountBar
-from .executors import make_executor
 from .spec import SweepError, SweepSpec, describe_change
+from .worker import CALL
 
 BATCH_SIZE = 250    # Monte Carlo propagate cases per vectorized batch (task propagate, method fast)
 MANY_SOLVES_CASES = 100  # cases per worker from which NLPs with expand: auto are expanded (notes/engine.md)
@@ -157,7 +158,7 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, workers: Optional[int] = Non
         done = keep
     todo = [c for c in cases if c.key not in done]
     t_start = time.perf_counter()
-    ex = make_executor(workers, scheduler) if todo else None   # a bad --scheduler fails before DIR exists
+    ex = make_executor(CALL, workers, scheduler) if todo else None   # a bad --scheduler fails before DIR exists
     out.mkdir(parents=True, exist_ok=True)
     write_file_atomic(out / DEFINITION_FILE, to_json(spec.definition()))
     if not quiet:

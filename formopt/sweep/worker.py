@@ -18,6 +18,7 @@ import traceback
 from ..constants import ConfigError
 from .spec import get_path
 
+CALL = "formopt.sweep.worker:run_case"   # the case function the executors run (formopt.executors)
 FAULT_ENV = "FORMOPT_SWEEP_FAULT"   # tests only: "exit:<case index>" makes that case's first attempt kill its worker
 
 
@@ -147,4 +148,4 @@ def run_batch(payload: dict) -> dict:
     return {"index": payload["index"], "key": payload["key"], "batch": recs}
 
 
-__all__ = ["run_case", "run_batch", "FAULT_ENV"]
+__all__ = ["run_case", "run_batch", "FAULT_ENV", "CALL"]
