@@ -145,6 +145,9 @@ FIELDS: tuple[Field, ...] = (
       "part of each plan executed before replanning"),
     F("design.receding.runs", "-", "1", "integer in [1, 10000]", "Monte Carlo runs (one when every error is zero)"),
     F("design.receding.seed", "-", "0", "integer >= 0", "run r of deputy d draws from numpy default_rng([seed, r, d])"),
+    F("design.receding.violation_cost_mps_per_m", "m/s per m", "1", "> 0",
+      "the soft box: Δv a plan may spend per metre of box violation per sample (an exact penalty above the box "
+      "multipliers: with zero errors the plans are the hard box's)"),
     F("design.receding.errors", "-", "all 0", "mapping", "1-sigma Gaussian errors (formopt.design.closed_loop)"),
     F("design.receding.errors.maneuver_magnitude_pct", "%", "0", ">= 0, < 100", "|dv| scaled by 1 + N(0, pct/100)"),
     F("design.receding.errors.maneuver_pointing_deg", "deg", "0", ">= 0, <= 90",

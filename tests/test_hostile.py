@@ -122,6 +122,8 @@ RECEDING_BAD = [  # (id, design fields over RECEDING, the field the message must
     ("error_magnitude_100", {"receding": {"plan_orbits": 2, "execute_orbits": 1, "errors": {"maneuver_magnitude_pct": 100}}},
      "design.receding.errors.maneuver_magnitude_pct"),
     ("unknown_key", {"receding": {"plan_orbits": 2, "execute_orbits": 1, "horizon": 3}}, "design.receding.horizon"),
+    ("cost_zero", {"receding": {"plan_orbits": 2, "execute_orbits": 1, "violation_cost_mps_per_m": 0}},
+     "design.receding.violation_cost_mps_per_m"),
     ("no_drift", {"requirement": {"type": "no_drift"}}, "design.requirement.type"),
     ("free_times", {"impulses": {"count": 2, "free_times": True}, "requirement": {
         "type": "box", "tolerance_km": 0.01, "from_orbits": 2}}, "design.impulses"),

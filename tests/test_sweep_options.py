@@ -14,8 +14,8 @@ ROOT = Path(__file__).resolve().parent.parent
 
 
 def test_case_options_default_to_one_solve():
-    assert case_options("solve", {}) == {"compare_warm_start": False}
-    assert case_options("solve", {"compare_warm_start": True}) == {"compare_warm_start": True}
+    assert case_options("solve", {}) == {"compare_warm_start": False, "workers": 1}
+    assert case_options("solve", {"compare_warm_start": True}) == {"compare_warm_start": True, "workers": 1}
     assert case_options("propagate", {"orbits": 2}) == {"orbits": 2}
 
 
@@ -63,7 +63,7 @@ def test_neighbour_option_checked_and_kept_from_the_task():
     _check_options("solve", {"warm_start_from_neighbours": False})
     with pytest.raises(SweepError, match="options.warm_start_from_neighbours: expected true or false"):
         _check_options("solve", {"warm_start_from_neighbours": 1})
-    assert case_options("solve", {"warm_start_from_neighbours": True}) == {"compare_warm_start": False}
+    assert case_options("solve", {"warm_start_from_neighbours": True}) == {"compare_warm_start": False, "workers": 1}
 
 
 def test_neighbour_warm_start_same_optimum_fewer_iterations():

@@ -28,10 +28,10 @@ from ..problem import Problem
 from .references import AXES, Reference, box_error_envelope, scp_flow
 
 ERROR_KEYS = ("maneuver_magnitude_pct", "maneuver_pointing_deg", "nav_position_m", "nav_velocity_mmps")
-SOFT_PER_KM = 1.0      # km/s of Δv per km of box violation (1 m/s per m): far above any box multiplier
+SOFT_PER_KM = 1.0      # default violation cost: km/s of Δv per km of box violation (1 m/s per m), above the box multipliers
 FLY_SAMPLES_PER_ORBIT = 100
 MAX_RUNS = 10000
-KEYS = {"plan_orbits", "execute_orbits", "runs", "seed", "errors"}   # design.receding
+KEYS = {"plan_orbits", "execute_orbits", "runs", "seed", "errors", "violation_cost_mps_per_m"}   # design.receding
 MODES = ("plan", "receding")                                         # design.mode
 
 @dataclass(frozen=True)
@@ -60,10 +60,11 @@ class RecedingSpec:
     runs: int = 1
     seed: int = 0
     errors: Errors = field(default_factory=Errors)
+    violation_cost_mps_per_m: float = SOFT_PER_KM   # the soft box's weight (m/s per m = km/s per km)
 
     def as_dict(self) -> dict:
         return {"plan_orbits": self.plan_orbits, "execute_orbits": self.execute_orbits, "runs": self.runs,
-                "seed": self.seed, "errors": self.errors.as_dict()}
+                "seed": self.seed, "errors": self.errors.as_dict(), "violation_cost_mps_per_m": self.violation_cost_mps_per_m}
 
 # =========================================================================== parse
 def parse_receding(c, raw: dict, spec) -> None:
@@ -91,6 +92,7 @@ def parse_receding(c, raw: dict, spec) -> None:
     exe = c.number(rc, "execute_orbits", Q, lo=0.0, lo_open=True)
     runs = c.integer(rc, "runs", Q, lo=1, hi=MAX_RUNS, default=1)
     seed = c.integer(rc, "seed", Q, lo=0, default=0)
+    cost = c.number(rc, "violation_cost_mps_per_m", Q, lo=0.0, lo_open=True, default=SOFT_PER_KM)
     errs = {}
     eb = rc.get("errors", {})
     if not isinstance(eb, dict):
@@ -122,7 +124,8 @@ def parse_receding(c, raw: dict, spec) -> None:
     if spec.joint:
         c.add(f"{P}.joint", "mode receding plans one deputy at a time")
     spec.receding = RecedingSpec(plan_orbits=float(plan), execute_orbits=float(exe), runs=int(runs or 1),
-                                 seed=int(seed or 0), errors=Errors(**errs))
+                                 seed=int(seed or 0), errors=Errors(**errs),
+                                 violation_cost_mps_per_m=float(cost if cost is not None else SOFT_PER_KM))
 
 
 # =========================================================================== errors (pure)
@@ -282,7 +285,7 @@ def run_deputy(problem: Problem, spec, deputy_index: int, run: int, curve, progr
             pk = replace(problem, chief=ck)
             maps = maps_for(pk, spec.model)
             rel = (in_plan - t_k) / Tk
-            box = Box(tol, req.samples_per_orbit, max(0.0, (t_from - t_k) / Tk), soft_per_km=SOFT_PER_KM)
+            box = Box(tol, req.samples_per_orbit, max(0.0, (t_from - t_k) / Tk), soft_per_km=rs.violation_cost_mps_per_m)
             scp = KeepingSCP(maps, (te - t_k) / Tk, rel, box=box, steps_per_orbit=spec.nlp_steps_per_orbit, length_km=Ld,
                              min_rn_km=spec.min_rn_separation_km,
                              max_dv_kms=(spec.max_dv_mps * 1e-3 if spec.max_dv_mps else None), flow=scp_flow(spec, maps))

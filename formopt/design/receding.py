@@ -11,7 +11,8 @@ One *run* of the closed loop, per deputy (``design.receding``):
    [t_k, t_k + plan) and the box about the same reference curve as the one-NLP plan (the
    reference is a function of absolute time; a coasting reference is flown once in truth and
    interpolated, formopt.design.closed_loop.reference_curve). The box is soft (an exact L1 penalty of
-   ``SOFT_PER_KM`` km/s of Δv per km of violation, Box.soft_per_km): after errors the estimate
+   ``violation_cost_mps_per_m`` of Δv per metre of violation per sample, default 1 m/s per m,
+   Box.soft_per_km): after errors the estimate
    may start outside it, and the plan then returns as fast as the penalty is worth;
 2. execute the plan's impulses in [t_k, t_k + ``execute_orbits``) in truth with the drawn
    execution errors (closed_loop.executed_impulse);
@@ -41,7 +42,7 @@ from typing import Optional
 import numpy as np
 
 from ..problem import Problem
-from .closed_loop import AXES, SOFT_PER_KM, RecedingSpec, box_of, run_deputy
+from .closed_loop import AXES, RecedingSpec, box_of, run_deputy
 from .references import deputy_reference, reference_curve
 
 CALL = "formopt.design.receding:run_payload"   # the Monte Carlo case function (formopt.executors)
@@ -249,8 +250,7 @@ def solve(problem: Problem, spec, progress, options):
         entry.keeping = blk
         res.deputies.append(entry)
     res.receding = {**rs.as_dict(), "runs_flown": len(runs), "executor": where,
-                    "note": ("all errors zero: every run is the same, one flown" if rs.errors.zero and rs.runs > 1 else ""),
-                    "soft_box_per_km": SOFT_PER_KM}
+                    "note": ("all errors zero: every run is the same, one flown" if rs.errors.zero and rs.runs > 1 else "")}
     res.formulation = (f"receding horizon: plan {rs.plan_orbits:g} orbits, execute {rs.execute_orbits:g}, replan "
                        f"from the estimated state to the horizon; each plan: minimum total dv over the schedule's "
                        f"impulses in the window (formopt.nlp.keeping_scp, SOCP subproblems); {len(runs)} run(s)")

@@ -74,10 +74,14 @@ def _new_record(payload: dict) -> dict:
 def case_options(task: str, options: dict) -> dict:
     """A sweep case's task options: a solve case solves once (no second solve from the given
     state to compare warm and cold starts) unless the sweep's options ask for it with
-    ``compare_warm_start: true``."""
+    ``compare_warm_start: true``, and runs the Monte Carlo runs of a receding-horizon design in
+    the worker itself (``workers: 1``: a sweep worker is a daemon process, which cannot start a
+    pool of its own; the sweep's cases are the parallelism)."""
     options = {k: v for k, v in options.items() if k != "warm_start_from_neighbours"}  # the worker's, not the task's
     if task == "solve" and "compare_warm_start" not in options:
-        return {**options, "compare_warm_start": False}
+        options = {**options, "compare_warm_start": False}
+    if task == "solve" and "workers" not in options and "scheduler" not in options:
+        options = {**options, "workers": 1}   # a receding design's Monte Carlo runs stay in this worker (no nested pool)
     return options
 
 
