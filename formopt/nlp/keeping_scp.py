@@ -34,29 +34,29 @@ enter an NLP symbolically:
    feasible when the uncontrolled first iterate has drifted far (measured: the 90-day helix's
    first subproblem was infeasible with the iterate's directions);
    objective sum_k ||dv_k||: a second-order cone program, solved by Clarabel with the norms
-   exact ((sigma_k, dv_k) in SOC(4)) and a proximal term 1e-3 / 2 |z - z_bar|^2 (z = dv / (n L);
-   it vanishes at the fixed point and picks one optimum where the minimum-Δv distribution over
-   many impulses is not unique); without clarabel installed, Ipopt on the smooth epigraph of
+   exact ((sigma_k, dv_k) in SOC(4)) and a proximal term 1e-3 / 2 (|z - z_bar|^2 + |xi|^2)
+   (z = dv / (n L), xi = delta x / (L, L, L, n L, n L, n L) the node corrections: both vanish at
+   the fixed point, which is therefore a KKT point of the problem without them; they pick one
+   optimum where the minimum-Δv distribution over many impulses is not unique, the one that
+   moves the trajectory least: see "Why the node term" below); without clarabel installed,
+   Ipopt on the smooth epigraph of
    :mod:`formopt.nlp.keeping` (sigma_k >= sqrt(dv_k^2 + eps^2) - eps; eps 1e-3 of the warm
    start's mean impulse in the first subproblem, then 1e-8 of the current mean impulse).
 4. Re-linearize about the new nodes and impulses (the nodes updated by the linearized defect
    recursion) until the node defects |E_k - x_k+1| are below ``defect_tol_km`` (1e-9 km) and
    the total Δv changed by less than ``dv_rtol`` (1e-6 relative).
-5. Step acceptance (a trust region through the proximal weight): the l1 merit
-   phi = f + mu theta (f the scaled objective, theta the l1 norm of the scaled constraint
-   violations: defects, terminal row, hard box excess, safety shortfall; mu twice the largest
-   subproblem multiplier so far) must decrease by at least ETA (0.1) of the subproblem's
-   prediction phi - f_model (its linearized constraints hold), or the new point must be
-   feasible to ``defect_tol_km`` and no dearer; else the step is rejected (the previous point
-   restored, a ``rejected`` history entry) and the proximal weight multiplied by 10; after a
-   step that achieves 3/4 of its prediction it is divided by 10 (not below 1e-3). Why: with
-   many impulses at the same orbital phase and a single no_drift terminal row, the linearized
-   drift sensitivity of every impulse is the same to ~1e-7, so the subproblem (a linear
-   constraint, a norm objective, no curvature) jumps between vertex distributions of the Δv
-   that the nonlinear flow does not share (km-scale node changes): keeping_truth_10orbits with
-   one impulse per orbit cycled with period 3 (notes/long_keeping.md); with the rule it
-   converges in 16 iterations (6 rejected) to the full NLP's optimum of the same ten times.
-   The fixed points are unchanged (the proximal term vanishes there).
+
+Why the node term (notes/long_keeping.md, "one impulse per orbit"): with a single terminal row
+(no_drift) and many impulses at the same orbital phase, the linearized drift sensitivity of
+every impulse is the same to ~1e-7, so the subproblem's minimum-Δv distribution (one linear
+row, a norm objective: a vertex) is decided by differences the next linearization reverses,
+and the distributions it jumps between differ by km-scale node changes (Δv moved between
+impulses 9 orbits apart): keeping_truth_10orbits with one impulse per orbit cycled with period 3
+(defects 5e-9 -> 9e-3 km), 40 orbits with period 8 (defects up to 4 km). The proximal term on
+the Δv alone (scaled 1e-3) does not see what the distribution does to the trajectory; the term
+on xi measures the step in the flow's own state (a trust region in the metric where the
+linearization is made): with it those problems converge in 3 iterations (10, 40, 100 and 438
+orbits), to the full NLP's optimum of the same ten times for 10 orbits.
 
 Flows: ``rk4`` (the segment values and Jacobians from the RK4 segments: the full NLP's discrete
 map, used for the equivalence tests and for models without a chief ECI state) and ``truth`` (the
@@ -96,9 +96,7 @@ DEFECT_TOL_KM = 1e-9
 DV_RTOL = 1e-6
 MAX_ITER = 30
 EXPAND_MAX_STEPS = 400  # segments of at most this many RK4 steps are expanded to SX
-PROX = 1e-3  # proximal weight of the subproblem (scaled dv units; see KeepingSCP._clarabel)
-PROX_UP = 10.0  # the proximal weight's factor after a rejected step (and its divisor after a good one)
-ETA = 0.1  # a step is accepted when the merit decreases by at least ETA of the model's prediction
+PROX = 1e-3  # proximal weight of the Clarabel subproblem on the scaled dv and node corrections (see _clarabel)
 AXES = ("radial", "along_track", "cross_track")
 
 
@@ -627,10 +625,12 @@ class KeepingSCP:
         gub += [np.inf] * K
         G = ca.vertcat(*g)
         f = ca.sum1(sg)
-        if self._prox > PROX:  # the proximal term (see _clarabel) only once a step was rejected: at the
-            # base weight it made the smoothed subproblem harder (measured: the soft-box test's third
-            # subproblem hit Ipopt's 3000 iterations, 540 without it)
-            f = f + self._prox / 2 * ca.sumsqr(w[:nz] - self._zbar)
+        if hterm is not None:
+            # the node term of _clarabel's proximal term, with a terminal row only (there it stops the
+            # one-impulse-per-orbit cycle, measured: 10 orbits in 3 iterations): with box rows it made
+            # the smoothed subproblem harder (the soft-box test's second subproblem hit Ipopt's 3000
+            # iterations, 331 without it); Ipopt has no Δv proximal term (the same measurement)
+            f = f + PROX / 2 * ca.sumsqr(w[nz + K : nw0])
         if ns:
             f = f + ca.dot(ca.DM(slack_cost), w[nw0:nw])
         t_b = time.perf_counter()
@@ -654,12 +654,9 @@ class KeepingSCP:
         dx = np.zeros((K, 6))
         for k in range(1, K):
             dx[k] = x[ixi(k) : ixi(k) + 6] * sc
-        lam = np.array(sol["lam_g"]).ravel()
         return dv_new, dx, x, {"status": stats["return_status"], "success": bool(stats["success"]),
                                "iterations": int(stats["iter_count"]), "build_s": t_build, "solve_s": t_solve,
-                               "rows": r[0] + len(quad) + K, "variables": nw, "n_eq": n_eq,
-                               "y_max": float(np.max(np.abs(lam))) if len(lam) else 0.0,
-                               "model_f": self._model_f(x, islack, slack_cost)}
+                               "rows": r[0] + len(quad) + K, "variables": nw, "n_eq": n_eq}
 
     def _clarabel(self, rows, cols, vals, lb, ub, m, quad, tol, nw, nz, ixi, n_eq, islack=(), slack_cost=(),
                   quad_slack=()):
@@ -717,10 +714,16 @@ class KeepingSCP:
         # impulses is often not unique (Δv can move between impulses at the same total), and an
         # unregularized subproblem returned another optimum every iteration, so the node
         # defects stalled at 1.2e-9 km (the LEO cluster's 1 km deputy); the term vanishes at the
-        # fixed point, which is a KKT point of the problem without it
-        zbar, prox = self._zbar, self._prox
-        P = sp.csc_matrix((np.full(nz, prox), (np.arange(nz), np.arange(nz))), shape=(nw, nw))
-        q[:nz] -= prox * zbar
+        # fixed point, which is a KKT point of the problem without it. The same weight on the
+        # scaled node corrections xi (their proximal centre is 0: the current nodes): a step that
+        # moves Δv between impulses far apart in time moves the trajectory by km for a Δv change
+        # of ~1e-7 relative, and the Δv term alone let the iterates of one impulse per orbit with
+        # a no_drift row cycle (module docstring, "Why the node term")
+        zbar = self._zbar
+        nxi = 6 * (K - 1)
+        ix = np.concatenate([np.arange(nz), nz + K + np.arange(nxi)])
+        P = sp.csc_matrix((np.full(nz + nxi, PROX), (ix, ix)), shape=(nw, nw))
+        q[:nz] -= PROX * zbar
         st = clarabel.DefaultSettings()
         st.verbose = False
         st.tol_gap_abs = st.tol_gap_rel = 1e-12
@@ -739,20 +742,8 @@ class KeepingSCP:
         dx = np.zeros((K, 6))
         for k in range(1, K):
             dx[k] = x[ixi(k) : ixi(k) + 6] * sc
-        y = np.array(sol.z, float)  # the multipliers of all rows and cones (for the merit's weight)
         return dv_new, dx, x, {"status": status, "success": ok, "iterations": int(sol.iterations), "build_s": t_build,
-                               "solve_s": t_solve, "rows": int(A.shape[0]), "variables": nw, "n_eq": n_eq,
-                               "y_max": float(np.max(np.abs(y))) if len(y) else 0.0,
-                               "model_f": self._model_f(x, islack, slack_cost)}
-
-    def _model_f(self, x, islack, slack_cost) -> float:
-        """The subproblem's objective without the proximal term at its solution x (scaled: Δv over
-        n L, the soft box's slacks at their costs)."""
-        K = self.K
-        f = float(np.sum(np.linalg.norm(x[: 3 * K].reshape(K, 3), axis=1)))
-        if len(islack):
-            f += float(np.dot(slack_cost, x[np.asarray(islack)]))
-        return f
+                               "solve_s": t_solve, "rows": int(A.shape[0]), "variables": nw, "n_eq": n_eq}
 
     def _recursion(self, nodes, dv_old, dv_new, ev) -> np.ndarray:
         """dx_k+1 = E_k - x_k+1 + Phi_k (dx_k + B (dv_k - dv_k-old)), dx_0 = 0 (K, 6)."""
@@ -806,10 +797,6 @@ class KeepingSCP:
         eps = 1e-3 * eps_ref
         last_x = None
         hterm = None
-        self._prox = PROX
-        mu = 0.0        # the l1 merit's penalty weight (>= twice the largest equality multiplier so far)
-        pending = None  # the last step's starting point, its merit and the subproblem's model value
-        n_rej = 0
         for it in range(max_iter):
             tl = time.perf_counter()
             xp = nodes + np.hstack([np.zeros((K, 3)), dv])
@@ -822,28 +809,9 @@ class KeepingSCP:
                        else np.max(np.abs(xp[k][:3] - nodes[k + 1][:3])) for k in range(K - 1)]
             max_def = float(max(defects, default=0.0))
             total = float(np.sum(np.linalg.norm(dv, axis=1)))
-            f_act, theta = self._merit_parts(nodes, dv, ev, hterm, ref)
             rec = {"iteration": it, "total_dv_mps": 1e3 * total, "max_defect_km": max_def,
                    "terminal": None if hterm is None else hterm[0] * self.L}
-            if pending is not None:
-                # the step's acceptance (l1 merit f + mu theta, a trust region through the proximal
-                # weight): rejected when the merit decreased by less than ETA of the model's
-                # prediction, unless the new point is feasible to the tolerance and no dearer
-                phi0, model, old = pending
-                pred = phi0 - model
-                ared = phi0 - (f_act + mu * theta)
-                ok = ared >= ETA * pred or (max_def < defect_tol_km and total <= old["total"] * (1 + dv_rtol))
-                rec.update({"merit_ratio": ared / pred if pred > 0 else None, "prox": self._prox})
-                if not ok:
-                    rec["rejected"] = True
-                    n_rej += 1
-                    nodes, dv, ev, hterm = old["nodes"], old["dv"], old["ev"], old["hterm"]
-                    max_def, total, f_act, theta = old["max_def"], old["total"], old["f"], old["theta"]
-                    self._prox *= PROX_UP
-                elif pred > 0 and ared >= 0.75 * pred:
-                    self._prox = max(PROX, self._prox / PROX_UP)
-            if not rec.get("rejected") and it >= 2 and total_prev is not None and max_def < defect_tol_km \
-                    and abs(total - total_prev) <= dv_rtol * max(total, 1e-15):
+            if it >= 2 and total_prev is not None and max_def < defect_tol_km and abs(total - total_prev) <= dv_rtol * max(total, 1e-15):
                 rec["converged"] = True
                 hist.append(rec)
                 status, success = "Solve_Succeeded", True
@@ -868,10 +836,6 @@ class KeepingSCP:
             if not info["success"] and info["status"] not in ("Solved_To_Acceptable_Level", "AlmostSolved"):
                 status = f"subproblem {info['status']}"
                 break
-            mu = max(mu, 2.0 * info["y_max"])
-            pending = (f_act + mu * theta, info["model_f"],
-                       {"nodes": nodes, "dv": dv, "ev": ev, "hterm": hterm, "max_def": max_def, "total": total,
-                        "f": f_act, "theta": theta})
             total_prev = total
             # node update: the linearized defect equations solved by recursion (exact to rounding,
             # whatever the subproblem solver's equality residual; the solver's dx agrees to it)
@@ -896,56 +860,15 @@ class KeepingSCP:
                           terminal_residual=None if hterm is None else hterm[0] * self.L, min_rn_model_km=rn,
                           timings=timings, max_box_violation_km=viol)
 
-    def _merit_parts(self, nodes, dv, ev, hterm, ref):
-        """(f, theta) of the l1 merit at an iterate, in the subproblem's scaled units: f the
-        objective (sum_k ||dv_k|| / (n L), plus the soft box's penalty at the model's sample
-        positions, the given state's own sample left out as in the subproblem), theta the l1 norm
-        of the constraint violations as the subproblem's rows scale them (node defects over the
-        state scales, the terminal row, a hard box's excess over its tolerance, the safety
-        half-planes' shortfall over min_rn)."""
-        K, sc = self.K, self.sc
-        f = float(np.sum(np.linalg.norm(dv, axis=1))) / self.vs
-        theta = 0.0
-        if (self.box is not None and ref is not None) or self.min_rn:
-            P = self._sample_positions(ev, nodes)
-            keep = np.array([o != (0, -1) for o in self.sample_owner], bool)
-            if self.box is not None and ref is not None:
-                if self.box.soft_per_km is not None:
-                    v = self.box_violation(P, ref, per_sample=True, total=True)
-                    f += self.box.soft_per_km * float(np.sum(v[keep])) / self.vs
-                elif self.box.per_axis:
-                    tol = np.asarray(self.box.tol_km, float)
-                    theta += float(np.sum(np.maximum(np.abs(P - ref)[keep] / tol - 1.0, 0.0)))
-                else:
-                    tol = float(self.box.tol_km)
-                    theta += float(np.sum(np.maximum(np.linalg.norm(P - ref, axis=1)[keep] / tol - 1.0, 0.0)))
-            if self.min_rn:
-                nrm = (ref if ref is not None else P)[:, [0, 2]]
-                nn = np.linalg.norm(nrm, axis=1)
-                ok = keep & (nn >= 1e-12)
-                u = nrm[ok] / nn[ok, None]
-                d = self.min_rn
-                theta += float(np.sum(np.maximum((d - np.sum(u * P[ok][:, [0, 2]], axis=1)) / d, 0.0)))
-        for k in range(K - 1):
-            if self.segs[k] is None:
-                e = nodes[k] + np.concatenate([np.zeros(3), dv[k]])
-            else:
-                e = ev["L"][k][:, -1]
-            theta += float(np.sum(np.abs(e - nodes[k + 1]) / sc))
-        if hterm is not None:
-            theta += abs(hterm[0])
-        return f, theta
-
-    def box_violation(self, P, ref, per_sample: bool = False, total: bool = False):
+    def box_violation(self, P, ref, per_sample: bool = False):
         """max(0, |p - ref| - tol) (km) over the samples and axes (the sphere: the 3-D distance);
-        ``per_sample``: the (m,) array of each sample's maximum over the axes instead (``total``:
-        the sum over the axes, the soft box's penalty). None without a box."""
+        ``per_sample``: the (m,) array of each sample's maximum over the axes instead. None without
+        a box."""
         if self.box is None or ref is None:
             return None
         dev = np.asarray(P, float) - np.asarray(ref, float)
         if self.box.per_axis:
-            v = np.abs(dev) - np.asarray(self.box.tol_km, float)[None, :]
-            v = np.sum(np.maximum(v, 0.0), axis=1) if total else np.max(v, axis=1)
+            v = np.max(np.abs(dev) - np.asarray(self.box.tol_km, float)[None, :], axis=1)
         else:
             v = np.linalg.norm(dev, axis=1) - float(self.box.tol_km)
         v = np.maximum(v, 0.0)
