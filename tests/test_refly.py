@@ -188,7 +188,8 @@ def test_the_module_name_is_free_for_the_api():
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["keeping_truth_10orbits", "keeping_box_hcw", "hcw_joint_swap", "book_example4_2_nlp",
                                   "book_example4_2_free_time", "sso_leo_shooting", "leo_cluster_keeping", "heo_pair",
-                                  "leo_cluster_keeping_30d", "heo_pair_keeping_30d", "tandemx_helix_90d"])
+                                  "leo_cluster_keeping_30d", "heo_pair_keeping_30d", "tandemx_helix_90d",
+                                  "tandemx_helix_receding"])
 def test_shipped_results_reproduced(name, tmp_path):
     """Every shipped solve problem (with ginn_example1_shooting and hcw_reconfig_1to2km above)."""
     _check_reproduced(_solved(_shipped(name), tmp_path), tmp_path)
