@@ -525,6 +525,8 @@ def _solve_lines(out: Terminal, res: dict, min_rn_km: Optional[float] = None) ->
             + (f"truth drift {fmt(drift, '.4f')} m/orbit; " if drift is not None else "") + f"passed: {t.get('passed')}")
         out("  initial LVLH " + " ".join(f"{v: .9e}" for v in d["initial_lvlh"]))
         imps = d.get("impulses", [])
+        if d.get("mode") == "receding" and imps:
+            out("  the first run's executed impulses (every run: result.json runs[]):")
         shown, rest = _shown_impulses(imps)
         for imp in shown:
             out(f"  impulse at t = {imp['t_s']:.3f} s: dv = {dv_text(imp['dv_mps'])}")
