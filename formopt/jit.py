@@ -25,6 +25,16 @@ Caching:
   ``formopt cache info|clear``; only files named like formopt's own (:func:`is_own_file`) are
   ever counted or removed.
 
+Compiled NLP oracles (:func:`nlp_key`, :func:`compile_nlp`, :func:`load_nlp_oracle`; used by
+``compile:`` in ``configs/solver_*.yaml``, :mod:`formopt.nlp.ipopt`): the derivative Functions
+CasADi's nlpsol generates for an NLP (``nlp_grad_f``, ``nlp_jac_g``, ``nlp_hess_l``: exact, the
+same as the uncompiled solver's) in one library ``<name>_<key>.so`` of the same cache, keyed by
+the serialized problem Function (x, p) -> (f, g) (deterministic across processes, ~0.04 s for
+the truth shooting NLP; generating the C itself takes 1-2.5 s, too slow to key a warm build by).
+A compile in the background (``python -m formopt.jit nlp ...``, detached) marks itself with a
+``<name>_<key>_pending.fn`` file (the serialized problem; removed when done, stale after
+``STALE_TEMP_S``) so concurrent processes do not start the same compile twice.
+
 Fallback: with no C compiler on ``PATH`` (``$CC``, then ``cc``, ``gcc``, ``clang``), when the
 build fails, or when ``FORMOPT_JIT=0`` is set, ``compiled`` returns ``fn`` itself (CasADi's
 virtual machine: same numbers, slower) and warns once per process.
@@ -32,16 +42,19 @@ virtual machine: same numbers, slower) and warns once per process.
 from __future__ import annotations
 
 import hashlib
+import json
 import os
 import platform
 import re
 import shutil
 import subprocess
+import sys
 import tempfile
 import time
 import warnings
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Optional
 
 import casadi as ca
 
@@ -54,7 +67,7 @@ DEFAULT_MAX_MB = 500
 STALE_TEMP_S = 3600.0  # a build temporary older than this is left over by a killed process
 KEY_CHARS = 20         # hex digits of the cache key in a file name
 _LIBRARY_RE = re.compile(r"^[A-Za-z0-9_]+_[0-9a-f]{%d}\.so$" % KEY_CHARS)
-_TEMP_RE = re.compile(r"^[A-Za-z0-9_]+_[0-9a-f]{%d}_[A-Za-z0-9_]+\.(c|so\.tmp)$" % KEY_CHARS)
+_TEMP_RE = re.compile(r"^[A-Za-z0-9_]+_[0-9a-f]{%d}_[A-Za-z0-9_]+\.(c|so\.tmp|fn)$" % KEY_CHARS)
 _LOADED = register("jit")
 _WARNED: set[str] = set()
 
@@ -176,6 +189,104 @@ def _load_or_build(name: str, source: str, target: Path, compiler: str, flags: S
     raise RuntimeError(f"{target} vanished twice while loading")  # pragma: no cover
 
 
+# --------------------------------------------------------------------------- compiled NLP oracles
+NLP_FLAGS: tuple[str, ...] = ("-O0", "-fPIC", "-shared")  # -O1 of the truth shooting NLP's 4.6 MB
+# of C did not finish in 400 s; -O0 takes 20-35 s (notes/engine.md, "Compiled shooting NLP")
+
+
+def nlp_oracle_names(hessian: str) -> tuple[str, ...]:
+    """The nlpsol derivative Functions a compiled library holds: gradient, constraint Jacobian
+    and, with ``hessian_approximation: exact``, the Hessian of the Lagrangian."""
+    return ("nlp_grad_f", "nlp_jac_g") + (("nlp_hess_l",) if hessian == "exact" else ())
+
+
+def nlp_key(problem: ca.Function, names: Sequence[str], compiler: str, flags: Sequence[str] = NLP_FLAGS) -> str:
+    """Cache key of an NLP's compiled oracle: the serialized problem Function (x, p) -> (f, g),
+    the oracle names, the compiler, flags, CasADi version and machine."""
+    return cache_key(problem.serialize() + "\0" + ",".join(names), compiler, flags)
+
+
+def nlp_library(name: str, key: str) -> Path:
+    """Path of the compiled oracle library of NLP ``name`` with ``key``."""
+    return cache_dir() / f"{_safe(name)}_{key}.so"
+
+
+def _safe(name: str) -> str:
+    return re.sub(r"[^A-Za-z0-9_]", "_", name) or "nlp"
+
+
+def compile_nlp(problem: ca.Function, target: Path, names: Sequence[str], compiler: str,
+                flags: Sequence[str] = NLP_FLAGS, ipopt_options: Optional[dict] = None) -> None:
+    """Generate nlpsol's derivative Functions ``names`` of ``problem`` (an nlpsol on it, as the
+    compiled solver will be built: the same exact derivatives), write them as one C file, compile
+    it to ``target`` (atomic) and prune the cache."""
+    opts = {"ipopt": dict(ipopt_options or {}, print_level=0, sb="yes"), "print_time": False}
+    x = ca.MX.sym("x", problem.sparsity_in(0))
+    p = ca.MX.sym("p", problem.sparsity_in(1))
+    f, g = problem.call([x, p], True, False)  # the expression graph inlined, as nlpsol gets it uncompiled
+    base = ca.nlpsol("compile_oracle", "ipopt", {"x": x, "p": p, "f": f, "g": g}, opts)
+    cg = ca.CodeGenerator(f"{target.stem}.c", {"with_header": False})
+    for fn in names:
+        cg.add(base.get_function(fn))
+    build_library(cg.dump(), target, compiler, flags)
+    prune(keep=target)
+
+
+def load_nlp_oracle(target: Path, names: Sequence[str]) -> dict:
+    """{name: casadi.external} of a compiled oracle library (touching it: last use)."""
+    os.utime(target)
+    return {fn: ca.external(fn, str(target)) for fn in names}
+
+
+def pending_marker(target: Path) -> Path:
+    """The marker (and serialized problem) of a background compile of ``target``."""
+    return target.with_name(f"{target.stem}_pending.fn")
+
+
+def compile_nlp_in_background(problem: ca.Function, target: Path, names: Sequence[str], compiler: str,
+                              flags: Sequence[str] = NLP_FLAGS, ipopt_options: Optional[dict] = None) -> bool:
+    """Start ``python -m formopt.jit nlp ...`` detached to compile ``target`` for a later process;
+    False if one is already running (a marker younger than ``STALE_TEMP_S``) or it could not start."""
+    marker = pending_marker(target)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        if time.time() - marker.stat().st_mtime < STALE_TEMP_S:
+            return False
+        marker.unlink()
+    except FileNotFoundError:
+        pass
+    try:
+        fd = os.open(marker, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
+    except FileExistsError:
+        return False
+    with os.fdopen(fd, "w") as fh:
+        fh.write(problem.serialize())
+    spec = json.dumps({"target": str(target), "names": list(names), "compiler": compiler, "flags": list(flags),
+                       "ipopt": dict(ipopt_options or {})})
+    try:
+        subprocess.Popen([sys.executable, "-m", "formopt.jit", "nlp", str(marker), spec], stdin=subprocess.DEVNULL,
+                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True,
+                         env=dict(os.environ, FORMOPT_CACHE_DIR=str(target.parent)))
+    except OSError:
+        _unlink(marker)
+        return False
+    return True
+
+
+def _compile_nlp_main(marker: str, spec: str) -> int:
+    """Entry of the background compile: read the serialized problem, compile, drop the marker."""
+    path = Path(marker)
+    try:
+        d = json.loads(spec)
+        problem = ca.Function.deserialize(path.read_text())
+        compile_nlp(problem, Path(d["target"]), d["names"], d["compiler"], d["flags"], d["ipopt"])
+        return 0
+    except Exception:  # noqa: BLE001 - a background job has nobody to report to; no library is the signal
+        return 1
+    finally:
+        _unlink(path)
+
+
 # --------------------------------------------------------------------------- disk cache policy
 def max_bytes() -> int:
     """The disk-cache limit in bytes (``FORMOPT_CACHE_MAX_MB``, default 500 MB; 0: keep only the
@@ -264,3 +375,9 @@ def clear_disk(directory: Path | None = None, min_temp_age_s: float = 60.0) -> t
             n += 1
             nbytes += size
     return n, nbytes
+
+
+if __name__ == "__main__":  # python -m formopt.jit nlp <marker> <json spec>: a background NLP compile
+    if len(sys.argv) == 4 and sys.argv[1] == "nlp":
+        sys.exit(_compile_nlp_main(sys.argv[2], sys.argv[3]))
+    sys.exit("usage: python -m formopt.jit nlp <marker.fn> <json spec> (started by formopt.nlp.ipopt)")
