@@ -194,3 +194,31 @@ def test_error_result_verifies_and_a_tampered_run_does_not(with_errors):
     assert not v.agree
     worst = max(v.deputies[0].figures, key=lambda f: f.rel_diff or 0.0)
     assert worst.name.startswith("runs[1].") and worst.rel_diff > 1e-4
+
+
+def test_a_planner_that_fails_gives_a_failed_result_with_one_line(tmp_path, monkeypatch, capfd):
+    """Every plan raising (as a Clarabel numerical failure would): status failed, one failure line
+    naming the deputy, the count and the first run's time, the numbers null, exit code 1."""
+    import json
+
+    import yaml
+
+    import formopt.nlp.keeping_scp as ks
+    from formopt.cli import main
+
+    def boom(self, *a, **k):
+        raise RuntimeError("Clarabel: numerical error")
+
+    monkeypatch.setattr(ks.KeepingSCP, "solve", boom)
+    raw = copy.deepcopy(_problem(horizon_orbits=3, runs=3, plan=2).raw)
+    path = tmp_path / "p.yaml"
+    path.write_text(yaml.safe_dump(raw))
+    rc = main(["solve", str(path), "--workers", "1", "--out", str(tmp_path / "out"), "--no-plots", "-q"])
+    err = capfd.readouterr().err
+    assert rc == 1 and "Traceback" not in err
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert len(lines) == 1 and "3 of 3 receding run(s) failed; run 0: planner at t = 0 orbits" in lines[0]
+    doc = json.loads((tmp_path / "out" / "result.json").read_text())
+    d = doc["deputies"][0]
+    assert doc["status"] == "failed" and doc["total_dv_mps"] is None and d["dv_per_day_mps"]["mean"] is None
+    assert d["truth"]["failed"] is True and "Clarabel" in d["truth"]["error"]

@@ -75,7 +75,11 @@ def summarize_runs(runs: list, days: float) -> dict:
 def judge(deputy: str, stats: dict, runs: list, tol, pos_tol: float, zero_errors: bool, min_rn: Optional[float]) -> list:
     """The failures of a deputy's receding result (module docstring: failed runs; with zero
     errors also the box and the passive-safety bound in truth); [] = passed."""
-    bad = [f"{deputy}: receding run {r['run']}: {r.get('error') or 'failed'}" for r in runs if r.get("status") != "ok"]
+    failed = [r for r in runs if r.get("status") != "ok"]
+    bad = []
+    if failed:   # one line however many runs failed: the count and the first reason
+        r = failed[0]
+        bad.append(f"{deputy}: {len(failed)} of {len(runs)} receding run(s) failed; run {r['run']}: {r.get('error') or 'failed'}")
     ok = [r for r in runs if r.get("status") == "ok"]
     if not ok:
         return bad or [f"{deputy}: no receding run flown"]
