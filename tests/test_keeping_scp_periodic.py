@@ -1,6 +1,7 @@
 """keeping_truth_10orbits with one impulse per orbit (``impulses: {every_orbits: 1}``, issue 11) on
-the scp engine: it converges (it cycled with period 3 before the merit / proximal-weight step
-rule, notes/long_keeping.md) to the optimum of the same ten fixed times.
+the scp engine: it converges (in 3 iterations; it cycled with period 3 before the subproblem's
+proximal term covered the node corrections, notes/long_keeping.md) to the optimum of the same
+ten fixed times.
 
 What the optimum should equal: the ten times are 0, 1, ..., 9 orbits, all at the same orbital
 phase; the shipped two-impulse schedule (0, 0.5) puts its whole Δv at 0.5 orbit (0.0537858 m/s:
@@ -10,8 +11,9 @@ higher). It is bounded by the optimum of any subset of its own times (a single i
 0.0539445287; at 0 and 9: 0.0539445176 m/s), and it equals the full NLP's with the same ten
 fixed times (engine full_nlp: 0.0539445178 m/s, 61 Ipopt iterations, 195 s; the slow test).
 The minimum is extremely flat in how the Δv is shared among the ten impulses (the full NLP puts
-52.1 + 1.3 + 0.5 mm/s on the first three, the scp engine 45.4 mm/s on the first and the rest
-spread: equal totals to 2e-7), so the impulses themselves are not compared."""
+52.1 + 1.3 + 0.5 mm/s on the first three, the scp engine 45.2 mm/s on the first and 8.7 on the
+last, the distribution that moves the trajectory least: totals equal to 2.8e-7), so the
+impulses themselves are not compared."""
 from __future__ import annotations
 
 import numpy as np

@@ -34,11 +34,12 @@ enter an NLP symbolically:
    feasible when the uncontrolled first iterate has drifted far (measured: the 90-day helix's
    first subproblem was infeasible with the iterate's directions);
    objective sum_k ||dv_k||: a second-order cone program, solved by Clarabel with the norms
-   exact ((sigma_k, dv_k) in SOC(4)) and a proximal term 1e-3 / 2 (|z - z_bar|^2 + |xi|^2)
-   (z = dv / (n L), xi = delta x / (L, L, L, n L, n L, n L) the node corrections: both vanish at
-   the fixed point, which is therefore a KKT point of the problem without them; they pick one
-   optimum where the minimum-Δv distribution over many impulses is not unique, the one that
-   moves the trajectory least: see "Why the node term" below); without clarabel installed,
+   exact ((sigma_k, dv_k) in SOC(4)) and a proximal term 1e-3 / 2 |z - z_bar|^2 (z = dv / (n L);
+   it vanishes at the fixed point and picks one optimum where the minimum-Δv distribution over
+   many impulses is not unique), with a terminal row also 1e-3 / 2 |xi - xi_0|^2 (xi the node
+   corrections over (L, L, L, n L, n L, n L), xi_0 those of the defects alone: what the change
+   of the impulses does to the trajectory; it vanishes at the fixed point too, see "Why the
+   node term" below); without clarabel installed,
    Ipopt on the smooth epigraph of
    :mod:`formopt.nlp.keeping` (sigma_k >= sqrt(dv_k^2 + eps^2) - eps; eps 1e-3 of the warm
    start's mean impulse in the first subproblem, then 1e-8 of the current mean impulse).
@@ -54,9 +55,12 @@ and the distributions it jumps between differ by km-scale node changes (Δv move
 impulses 9 orbits apart): keeping_truth_10orbits with one impulse per orbit cycled with period 3
 (defects 5e-9 -> 9e-3 km), 40 orbits with period 8 (defects up to 4 km). The proximal term on
 the Δv alone (scaled 1e-3) does not see what the distribution does to the trajectory; the term
-on xi measures the step in the flow's own state (a trust region in the metric where the
+on xi - xi_0 measures the step in the flow's own state (a trust region in the metric where the
 linearization is made): with it those problems converge in 3 iterations (10, 40, 100 and 438
-orbits), to the full NLP's optimum of the same ten times for 10 orbits.
+orbits), to the full NLP's optimum of the same ten times for 10 orbits. Only with a terminal
+row: with box rows the samples pin the distribution, and the node term slowed the defects'
+convergence (heo_pair_keeping_30d: 7 -> 26 SCP iterations with the term centred at 0; failed
+after 30 centred at xi_0: the absolute weight 1e-3 dominates its 0.1 mm/s objective).
 
 Flows: ``rk4`` (the segment values and Jacobians from the RK4 segments: the full NLP's discrete
 map, used for the equivalence tests and for models without a chief ECI state) and ``truth`` (the
@@ -626,11 +630,11 @@ class KeepingSCP:
         G = ca.vertcat(*g)
         f = ca.sum1(sg)
         if hterm is not None:
-            # the node term of _clarabel's proximal term, with a terminal row only (there it stops the
-            # one-impulse-per-orbit cycle, measured: 10 orbits in 3 iterations): with box rows it made
-            # the smoothed subproblem harder (the soft-box test's second subproblem hit Ipopt's 3000
-            # iterations, 331 without it); Ipopt has no Δv proximal term (the same measurement)
-            f = f + PROX / 2 * ca.sumsqr(w[nz + K : nw0])
+            # the node term of _clarabel's proximal term (with a terminal row only, as there; it
+            # stops the one-impulse-per-orbit cycle here too, measured: 10 orbits in 3 iterations);
+            # Ipopt has no Δv proximal term (it made the smoothed subproblem harder: the soft-box
+            # test's third subproblem hit Ipopt's 3000 iterations, 540 without it)
+            f = f + PROX / 2 * ca.sumsqr(w[nz + K : nw0] - self._xibar)
         if ns:
             f = f + ca.dot(ca.DM(slack_cost), w[nw0:nw])
         t_b = time.perf_counter()
@@ -714,16 +718,20 @@ class KeepingSCP:
         # impulses is often not unique (Δv can move between impulses at the same total), and an
         # unregularized subproblem returned another optimum every iteration, so the node
         # defects stalled at 1.2e-9 km (the LEO cluster's 1 km deputy); the term vanishes at the
-        # fixed point, which is a KKT point of the problem without it. The same weight on the
-        # scaled node corrections xi (their proximal centre is 0: the current nodes): a step that
-        # moves Δv between impulses far apart in time moves the trajectory by km for a Δv change
-        # of ~1e-7 relative, and the Δv term alone let the iterates of one impulse per orbit with
-        # a no_drift row cycle (module docstring, "Why the node term")
+        # fixed point, which is a KKT point of the problem without it. With a terminal row the
+        # same weight on the scaled node corrections xi about xi_0, those of the defects alone: a
+        # step that moves Δv between impulses far apart in time moves the trajectory by km for a
+        # Δv change of ~1e-7 relative, and the Δv term alone let the iterates of one impulse per
+        # orbit with a no_drift row cycle (module docstring, "Why the node term")
         zbar = self._zbar
-        nxi = 6 * (K - 1)
+        # (with a terminal row only: with box rows the box pins the distribution, and the node term
+        # slowed the defects' convergence, measured: heo_pair_keeping_30d 7 -> 26 SCP iterations)
+        nxi = 6 * (K - 1) if self.terminal is not None else 0
         ix = np.concatenate([np.arange(nz), nz + K + np.arange(nxi)])
         P = sp.csc_matrix((np.full(nz + nxi, PROX), (ix, ix)), shape=(nw, nw))
         q[:nz] -= PROX * zbar
+        if nxi:
+            q[nz + K : nz + K + nxi] -= PROX * self._xibar
         st = clarabel.DefaultSettings()
         st.verbose = False
         st.tol_gap_abs = st.tol_gap_rel = 1e-12
@@ -823,6 +831,11 @@ class KeepingSCP:
                 z_warm[3 * K : 4 * K] = last_x[3 * K : 4 * K]
                 z_warm = np.concatenate([z_warm, last_x[len(z_warm):]])  # the soft box's slacks
             self._zbar = (dv / self.vs).ravel()
+            # the node corrections of the defects alone (the recursion with the impulses unchanged):
+            # the centre of the node term of the proximal term, so that it weighs only what the
+            # change of the impulses does to the trajectory, not the closing of the defects
+            if self.terminal is not None:
+                self._xibar = (self._recursion(nodes, dv, dv, ev)[1:] / self.sc).ravel()
             dv_new, dx, last_x, info = self._subproblem(nodes, dv, ev, ref, eps, hterm, z_warm)
             n_sub += info["iterations"]
             timings["subproblem_build"] += info["build_s"]
