@@ -2,8 +2,11 @@
 keeping_truth_10orbits.yaml with ``impulses: {every_orbits: 1}``, requirement no_drift over the
 last 2 orbits) over 10, 40, 100 and 438 orbits (30 days), each in a fresh process, on the
 engine the design picks (scp for periodic schedules) and, for the horizons where it finishes,
-the full NLP. Prints a Markdown table: horizon, engine, build s, solve s, iterations, peak RSS,
-total Δv, truth drift after the last impulse.
+the full NLP. Prints a Markdown table: horizon, engine, build s (scp: the grid and the lazily
+built CasADi segment functions; full NLP: the NLP build), solve s (the solver's wall time less
+that build), solve_problem's wall time (with the truth flight), iterations (scp: SCP
+iterations; full NLP: Ipopt iterations), peak RSS of the child process, total Δv, truth drift
+after the last impulse, status.
 
     python bench/bench_keeping_per_orbit.py [--orbits 10,40,100,438] [--full-nlp 10]
 """
@@ -24,8 +27,22 @@ def child(orbits: float, engine: str) -> dict:
     import yaml
 
     from formopt.design import solve_problem
+    from formopt.nlp import keeping_scp
     from formopt.problem import problem_from_mapping
 
+    # the scp engine builds its CasADi segment functions lazily (one per segment shape, cached),
+    # inside its first linearization: timed here so that "build" is grid + functions
+    fn_s = [0.0]
+    seg = keeping_scp.segment_jacobian
+
+    def timed(*a, **k):
+        t = time.perf_counter()
+        try:
+            return seg(*a, **k)
+        finally:
+            fn_s[0] += time.perf_counter() - t
+
+    keeping_scp.segment_jacobian = timed
     raw = yaml.safe_load((ROOT / "problems" / "keeping_truth_10orbits.yaml").read_text())
     raw["design"]["horizon_orbits"] = orbits
     raw["design"]["impulses"] = {"every_orbits": 1} if engine == "scp" else {
@@ -35,9 +52,13 @@ def child(orbits: float, engine: str) -> dict:
     doc = solve_problem(problem_from_mapping(raw)).to_dict()
     wall = time.perf_counter() - t0
     d = doc["deputies"][0]
-    return {"orbits": orbits, "engine": engine, "build_s": doc.get("build_s"), "wall_s": wall,
-            "iterations": doc["solver"].get("iterations"), "status": doc["status"], "impulses": len(d["impulses"]),
-            "total_dv_mps": doc["total_dv_mps"], "drift": d["truth"].get("along_track_drift_m_per_orbit"),
+    sv = d["solver"]
+    build = (doc.get("build_s") or 0.0) + fn_s[0]
+    return {"orbits": orbits, "engine": engine, "build_s": build, "wall_s": wall,
+            "solve_s": (sv.get("wall_s") or 0.0) - fn_s[0],
+            "iterations": sv.get("scp_iterations", sv.get("iterations")),
+            "status": doc["status"], "solver_status": sv.get("status"), "impulses": len(d["impulses"]),
+            "total_dv_mps": doc["total_dv_mps"], "drift": (d.get("truth") or {}).get("along_track_drift_m_per_orbit"),
             "rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}
 
 
@@ -52,8 +73,8 @@ def main(argv=None) -> int:
         return 0
     runs = [(float(o), "scp") for o in a.orbits.split(",") if o]
     runs += [(float(o), "full_nlp") for o in a.full_nlp.split(",") if o]
-    print("| orbits | engine | impulses | build s | solve s (solve_problem wall) | iterations | peak RSS MB | Δv m/s | truth drift m/orbit | status |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    print("| orbits | engine | impulses | build s | solve s | solve_problem wall s | iterations | peak RSS MB | Δv m/s | truth drift m/orbit | status |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for orbits, engine in runs:
         out = subprocess.run([sys.executable, __file__, "--child", str(orbits), engine], capture_output=True, text=True,
                              timeout=3600, cwd=ROOT)
@@ -61,8 +82,10 @@ def main(argv=None) -> int:
             print(f"| {orbits:g} | {engine} | failed: {out.stderr.strip().splitlines()[-1][:120] if out.stderr else out.returncode} |")
             continue
         r = json.loads(out.stdout.strip().splitlines()[-1])
-        print(f"| {orbits:g} | {engine} | {r['impulses']} | {r['build_s']:.2f} | {r['wall_s']:.1f} | {r['iterations']} | "
-              f"{r['rss_mb']:.0f} | {r['total_dv_mps']:.6f} | {r['drift']:.4f} | {r['status']} |", flush=True)
+        drift = "-" if r["drift"] is None else f"{r['drift']:.4f}"
+        print(f"| {orbits:g} | {engine} | {r['impulses']} | {r['build_s']:.2f} | {r['solve_s']:.1f} | {r['wall_s']:.1f} | "
+              f"{r['iterations']} | {r['rss_mb']:.0f} | {r['total_dv_mps']:.7f} | {drift} | {r['status']} ({r['solver_status']}) |",
+              flush=True)
     return 0
 
 
