@@ -399,7 +399,7 @@ def solve_scp(problem: Problem, spec, progress, options):
         if req.type == "box" and req.size_fraction is not None:
             size = size_of(ref_pos, scp.sample_times_s(), T)
             tol = (req.size_fraction * size,) * 3
-            scp.box = Box(tol, box.samples_per_orbit, box.from_orbits)
+            scp.box = replace(box, tol_km=tol)
             req_d = replace(req, tolerance_km=tol)
         build += time.perf_counter() - t0 + scp.build_s
         g, _ = impulsive.impulse_guess(plan, [(i.t_s, i.dv_kms) for i in a.impulses], T)
