@@ -141,9 +141,19 @@ def test_zero_errors_reproduce_the_one_plan(six_orbits):
 
 
 def test_zero_error_result_verifies_bit_for_bit(six_orbits):
-    v = verify_result(six_orbits[0].to_dict())
+    import json
+
+    import jsonschema
+
+    from formopt.io import to_json
+    from formopt.report.result_schema import SCHEMAS
+
+    doc = json.loads(to_json(six_orbits[0].to_dict()))
+    jsonschema.validate(doc, SCHEMAS["solve"])
+    v = verify_result(doc)
     assert v.agree and v.max_rel_diff == 0.0
     assert len(v.deputies[0].figures) > 20
+    jsonschema.validate(json.loads(to_json(v.to_dict())), SCHEMAS["verify"])
 
 
 @pytest.fixture(scope="module")

@@ -54,6 +54,11 @@ def _check_reproduced(path: Path, tmp_path: Path) -> dict:
     assert v["agree"] is True and v["max_rel_diff"] <= 1e-6
     assert len(v["deputies"]) == len(doc["deputies"])
     for d, stored in zip(v["deputies"], doc["deputies"]):
+        if d["kind"] == "receding":   # every run re-flown: its figures, and the distribution over the runs
+            assert d["passed"]["stored"] == d["passed"]["recomputed"] == stored["truth"]["passed"]
+            assert all(f"runs[{j}].final_lvlh" in d["figures"] for j in range(len(stored["runs"])))
+            assert d["figures"]["dv_per_day_mps.mean"]["rel_diff"] == 0.0
+            continue
         f = d["figures"]["along_track_drift_m_per_orbit"]
         assert f["stored"] == stored["truth"]["along_track_drift_m_per_orbit"]
         assert f["rel_diff"] <= 1e-6 and d["passed"]["stored"] == d["passed"]["recomputed"] == stored["truth"]["passed"]

@@ -141,7 +141,7 @@ VERIFY = {
         "figures": {"type": "object", "additionalProperties": FIGURE},
         "deputies": {"type": "array", "minItems": 1, "items": {
             "type": "object", "required": ["name", "kind", "agree", "passed", "figures"],
-            "properties": {"name": {"type": "string"}, "kind": {"enum": ["shooting", "flight"]}, "agree": {"type": "boolean"},
+            "properties": {"name": {"type": "string"}, "kind": {"enum": ["shooting", "flight", "receding"]}, "agree": {"type": "boolean"},
                            "error": {"type": ["string", "null"]}, "stored_error": {"type": ["string", "null"]},
                            "passed": {"type": "object", "properties": {"stored": {"type": ["boolean", "null"]},
                                                                        "recomputed": {"type": ["boolean", "null"]}}},
