@@ -57,7 +57,7 @@ def main(argv=None) -> None:
         rows.append((label, wall, plans, its, d["total_dv_mps"], doc["status"]))
     base_wall, base_dv = rows[0][1], rows[0][4]
     print(f"helix, {a.orbits:g} orbits, plan 3 / execute 1 orbits, one process")
-    print(f"| mode | wall s | ratio | plans | SCP iterations | Δv (mm/s, mean over runs) | Δv ratio | status |")
+    print("| mode | wall s | ratio | plans | SCP iterations | Δv (mm/s, mean over runs) | Δv ratio | status |")
     print("|---|---|---|---|---|---|---|---|")
     for label, wall, plans, its, dv, st in rows:
         print(f"| {label} | {wall:.2f} | {wall / base_wall:.2f} | {plans} | {its} | {1e3 * dv:.6f} | {dv / base_dv:.6f} | {st} |")
