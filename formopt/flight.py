@@ -87,7 +87,7 @@ def _even_steps(m: int, ns: Sequence[int]) -> int:
     return m + 1 if (m % 2 and any((n - 1) % 2 for n in ns)) else m
 
 
-def _apply_dv(x: np.ndarray, dv: np.ndarray) -> np.ndarray:
+def apply_lvlh_dv(x: np.ndarray, dv: np.ndarray) -> np.ndarray:
     """[chief, offset] after an impulse dv (LVLH components at the chief's axes now): the offset
     velocity changes by C^T dv (the position is unchanged)."""
     out = x.copy()
@@ -116,7 +116,7 @@ def _fly_arcs(chief: Chief, x0: np.ndarray, arcs, m: int, coarse: bool, use_jit)
                                    f"(orbit {tb / chief.period:.3g})")
             x = rows[-1]
         if dv is not None:
-            x = _apply_dv(x, dv)
+            x = apply_lvlh_dv(x, dv)
         out.append((rows, x))
     return out, method
 

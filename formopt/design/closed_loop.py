@@ -25,7 +25,7 @@ import numpy as np
 
 from ..io import short
 from ..problem import Problem
-from .references import AXES, Reference, box_error_envelope, scp_flow
+from .references import AXES, Reference, box_error_envelope, scp_flow, size_of
 
 ERROR_KEYS = ("maneuver_magnitude_pct", "maneuver_pointing_deg", "nav_position_m", "nav_velocity_mmps")
 SOFT_PER_KM = 1.0      # default violation cost: km/s of Δv per km of box violation (1 m/s per m), above the box multipliers
@@ -185,22 +185,12 @@ def box_of(spec, curve, period: float) -> tuple:
               (plan.offset_orbits if plan.every_orbits is not None else min(plan.times_orbits))) * period
     tol = req.tolerance_km
     if req.size_fraction is not None:
-        size = float(np.max(np.linalg.norm(curve(np.linspace(0.0, period, 201)), axis=1)))
-        tol = (req.size_fraction * size,) * 3
+        t = np.linspace(0.0, period, 201)
+        tol = (req.size_fraction * size_of(curve(t), t, period),) * 3
     return tol, t_from
 
 
 # =========================================================================== one run
-@dataclass
-class _Cycle:
-    t0: float
-    dv_cmd: list
-    converged: bool
-    status: str
-    iterations: int
-    wall_s: float
-
-
 def _shifted_chief(problem: Problem, c6: np.ndarray):
     from ..elements import Chief
 
@@ -211,8 +201,8 @@ def fly_window(problem: Problem, c6, x_lvlh, imps_rel, span_s: float, m: int):
     """Truth flight of the LVLH state x_lvlh about the chief state c6 over [0, span_s] with the
     executed impulses [(t_rel, dv_kms LVLH)] (the truth flight's arc map, formopt.flight.coast_rows,
     m steps per sample); returns (t (N,), lvlh (N, 6), chief (6,) at the end, deputy LVLH at the end)."""
-    from ..flight import arc_samples, coast_rows, lvlh_offset
-    from ..frames import eci_to_lvlh_batch, lvlh_dcm
+    from ..flight import apply_lvlh_dv, arc_samples, coast_rows, lvlh_offset
+    from ..frames import eci_to_lvlh_batch
 
     body, rate = problem.body, problem.frame_rate
     T = problem.chief.period
@@ -229,8 +219,7 @@ def fly_window(problem: Problem, c6, x_lvlh, imps_rel, span_s: float, m: int):
             x12 = r[-1].copy()
             t_prev = t_ev
         if dv is not None:
-            x12 = x12.copy()
-            x12[9:12] += lvlh_dcm(x12[0:3], x12[3:6]).T @ np.asarray(dv, float)
+            x12 = apply_lvlh_dv(x12, np.asarray(dv, float))
             ts.append(np.array([t_ev]))
             rows.append(x12[None, :])
     t = np.concatenate(ts)
@@ -246,7 +235,7 @@ def run_deputy(problem: Problem, spec, deputy_index: int, run: int, curve, progr
     a planner or integrator failure: the run's ``status`` is "failed" with ``error`` (the
     numbers of what was flown before it stay)."""
     from ..nlp.keeping_scp import Box, KeepingSCP
-    from .common import formation_length, maps_for, say
+    from .common import deputy_length, formation_length, maps_for, say
 
     t_run = time.perf_counter()
     rs: RecedingSpec = spec.receding
@@ -259,7 +248,7 @@ def run_deputy(problem: Problem, spec, deputy_index: int, run: int, curve, progr
     t_end = H * T0
     req, plan = spec.requirement, spec.impulses
     L = formation_length(problem, spec)
-    Ld = max(float(np.linalg.norm(d.lvlh[:3])), 1e-3 * L) if not spec.length_km else L
+    Ld = deputy_length(spec, d.lvlh, L)
     tol, t_from = box_of(spec, curve, T0)
     sched = np.asarray(plan.times_orbits, float) * T0
     c6 = np.concatenate([chief0.r, chief0.v])
@@ -268,7 +257,7 @@ def run_deputy(problem: Problem, spec, deputy_index: int, run: int, curve, progr
     t_k = 0.0
     flown_t, flown_r, windows = [], [], []
     executed, commanded = [], []
-    cycles: list[_Cycle] = []
+    cycles = []        # (plan converged, SCP iterations) per cycle
     prev = {}          # absolute impulse time -> last commanded dv (warm start)
     status, error = "ok", ""
     while t_k < t_end - 1e-6:
@@ -297,7 +286,7 @@ def run_deputy(problem: Problem, spec, deputy_index: int, run: int, curve, progr
             except (RuntimeError, ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
                 status, error = "failed", f"planner at t = {t_k / T0:.4g} orbits: {type(exc).__name__}: {exc}"[:300]
                 break
-            cycles.append(_Cycle(t_k / T0, [], bool(out.success), out.status, int(out.iterations), float(out.wall_s)))
+            cycles.append((bool(out.success), int(out.iterations)))
             if not np.all(np.isfinite(out.dv_kms)):
                 status, error = "failed", f"planner at t = {t_k / T0:.4g} orbits: {out.status} (non-finite plan)"
                 break
@@ -333,8 +322,8 @@ def run_deputy(problem: Problem, spec, deputy_index: int, run: int, curve, progr
            "total_dv_mps": 1e3 * float(sum(np.linalg.norm(v) for _, v in executed)),
            "commanded_dv_mps": 1e3 * float(sum(np.linalg.norm(v) for _, v in commanded)),
            "impulses": [{"t_s": float(tt), "dv_mps": (1e3 * np.asarray(v)).tolist()} for tt, v in executed],
-           "windows": windows, "cycles": len(cycles), "cycles_not_converged": int(sum(not c.converged for c in cycles)),
-           "scp_iterations": int(sum(c.iterations for c in cycles)), "flown_until_s": float(t_k)}
+           "windows": windows, "cycles": len(cycles), "cycles_not_converged": int(sum(not ok for ok, _ in cycles)),
+           "scp_iterations": int(sum(n for _, n in cycles)), "flown_until_s": float(t_k)}
     out.update(flight_statistics(flown_t, flown_r, x_true, t_k, curve, t_from, tol, T0))
     out["wall_s"] = time.perf_counter() - t_run
     return out

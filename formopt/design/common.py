@@ -40,6 +40,12 @@ def formation_length(problem: Problem, spec) -> float:
     return L if L > 0 else 1e-3 * problem.chief.a
 
 
+def deputy_length(spec, lvlh, L: float) -> float:
+    """One deputy's scale (km) for the long-keeping engine: design.length_km, else its distance
+    from the chief (at least 1e-3 of the formation scale L)."""
+    return L if spec.length_km else max(float(np.linalg.norm(np.asarray(lvlh, float)[:3])), 1e-3 * L)
+
+
 def tolerances(spec, L: float) -> tuple[float, float]:
     """(drift m/orbit, position km) of the truth check: the design's, else 0.1 L[km] m/orbit and 1e-3 L."""
     drift = spec.truth_check.drift_m_per_orbit or 0.1 * L
@@ -156,5 +162,5 @@ def note_failures(res: DesignResult, name: str, solve, truth, solver: str = "Ipo
                                            f"truth check failed ({truth.requirement_residual})"))
 
 
-__all__ = ["maps_for", "formation_length", "tolerances", "built", "say", "warm_state", "deputy_periapsis_times",
+__all__ = ["maps_for", "formation_length", "deputy_length", "tolerances", "built", "say", "warm_state", "deputy_periapsis_times",
            "new_result", "check_separation", "truth_separation", "note_failures"]

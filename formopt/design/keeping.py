@@ -358,7 +358,7 @@ def solve_scp(problem: Problem, spec, progress, options):
     from dataclasses import replace
 
     from ..nlp.keeping_scp import Box, KeepingSCP
-    from .common import check_separation, formation_length, maps_for, new_result, note_failures, say
+    from .common import check_separation, deputy_length, formation_length, maps_for, new_result, note_failures, say
     from .results import DeputyResult, solver_summary
 
     maps = maps_for(problem, spec.model)
@@ -389,7 +389,7 @@ def solve_scp(problem: Problem, spec, progress, options):
         elif req.type == "no_drift":
             last = max(plan.times_orbits)
             term = ("no_drift", req.drift_orbits or max(2, int(np.floor(H - last + 1e-9))))
-        Ld = max(float(np.linalg.norm(d.lvlh[:3])), 1e-3 * L) if not spec.length_km else L
+        Ld = deputy_length(spec, d.lvlh, L)
         scp = KeepingSCP(maps, H, plan.times_orbits, box=box, terminal=term, steps_per_orbit=spo, length_km=Ld,
                          min_rn_km=spec.min_rn_separation_km,
                          max_dv_kms=(spec.max_dv_mps * 1e-3 if spec.max_dv_mps else None), flow=scp_flow(spec, maps))
