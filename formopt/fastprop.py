@@ -837,7 +837,14 @@ def _lvlh_offsets(chief: Chief, X: np.ndarray, rate: str) -> tuple[np.ndarray, n
     rho = X[:, :3]
     wxr = np.stack([w[1] * rho[:, 2] - w[2] * rho[:, 1], w[2] * rho[:, 0] - w[0] * rho[:, 2],
                     w[0] * rho[:, 1] - w[1] * rho[:, 0]], axis=1)
-    return rho @ C, (X[:, 3:] + wxr) @ C
+    return _rows_times(rho, C), _rows_times(X[:, 3:] + wxr, C)
+
+
+def _rows_times(a: np.ndarray, C: np.ndarray) -> np.ndarray:
+    """a @ C for a (N, 3) and C (3, 3), written out element by element: the same rounding for
+    every N (numpy's matmul hands some shapes to BLAS, whose FMA kernels round differently, so a
+    deputy's start state would depend on how many deputies share its batch)."""
+    return np.stack([a[:, 0] * C[0, j] + a[:, 1] * C[1, j] + a[:, 2] * C[2, j] for j in range(3)], axis=1)
 
 
 # --------------------------------------------------------------------------- error control

@@ -61,6 +61,11 @@ from ..roe import roe_dict, roe_from_nonsingular
 CONDITIONS = ("both", "along_track", "schaub_alfriend")
 TOL_KM_PER_ORBIT = 1e-9           # residual target: 1 um per orbit
 MAX_ITER = 20
+# Newton stops when the residual meets its target and the step is at the noise floor of the
+# residual (osculating-to-mean map and central-difference Jacobian: steps of ~1e-11 km/s about
+# |dv| = 1.2e-3 km/s once converged, measured 2026-12-24): an absolute 1e-12 km/s alone left the
+# iteration bouncing on that noise for 10 more steps on some machines' BLAS.
+STEP_TOL_REL = 1e-8
 FD_STEP_KMS = 1e-7                # central-difference step of the Jacobian (0.1 mm/s)
 MAX_DV_FRACTION = 0.01            # |dv| above 1 % of the chief's speed: not a relative-orbit correction
 
@@ -175,7 +180,7 @@ def solve_min_norm(chief: Chief, x_lvlh, conditions: str = "both", rate: str = "
         if not np.all(np.isfinite(dv)) or np.linalg.norm(dv) > vmax:
             raise J2InvariantError(_unreachable(chief, x_lvlh, conditions, dv))
         g = P.residual(dv)
-        if np.max(np.abs(g)) < tol and step < 1e-12:
+        if np.max(np.abs(g)) < tol and step < STEP_TOL_REL * float(np.linalg.norm(dv)) + 1e-12:
             break
     else:
         if np.max(np.abs(g)) >= tol:
