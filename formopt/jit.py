@@ -168,12 +168,40 @@ def compiled(fn: ca.Function, flags: Sequence[str] = DEFAULT_FLAGS, enabled: boo
     return out
 
 
-def _load_or_build(name: str, source: str, target: Path, compiler: str, flags: Sequence[str]) -> ca.Function:
+def compiled_keyed(name: str, key_text: str, make, flags: Sequence[str] = DEFAULT_FLAGS) -> Optional[ca.Function]:
+    """The compiled Function ``name`` whose library is keyed by ``key_text`` (everything the
+    generated C depends on, stated by the caller) instead of by its C source, so that a warm load
+    neither builds the Function nor generates its C; ``make()`` builds the Function (named
+    ``name``) only when the library must be compiled. None where compiling is off or fails (the
+    caller keeps the uncompiled Function)."""
+    if not jit_enabled():
+        return None
+    compiler = find_compiler()
+    if compiler is None:
+        return None
+    key = cache_key(key_text, compiler, flags)
+    loaded = _LOADED.get(key)
+    if loaded is not None:
+        return loaded
+    target = cache_dir() / f"{name}_{key}.so"
+    try:
+        out = _load_or_build(name, None, target, compiler, flags, make)
+    except (OSError, RuntimeError) as exc:
+        _warn_once(f"compiling {name} failed ({str(exc).splitlines()[0]})")
+        return None
+    _LOADED[key] = out
+    return out
+
+
+def _load_or_build(name: str, source: Optional[str], target: Path, compiler: str, flags: Sequence[str],
+                   make=None) -> ca.Function:
     """Load ``target`` (touching it: last use), building it first if absent; pruning after a build.
     If another process pruned the library between the check and the load, build it again."""
     for attempt in range(2):
         built = False
         if not target.is_file():
+            if source is None:
+                source = c_source(make())
             build_library(source, target, compiler, flags)
             built = True
         try:

@@ -35,6 +35,7 @@ def cache_dir(tmp_path, monkeypatch):
 def _config(compile_mode):
     cfg = ipopt.load_solver_config("solver_ipopt_compiled" if compile_mode else "solver_ipopt")
     cfg.expand = False
+    cfg.derivatives = "casadi"  # this file is about CasADi's own derivatives compiled (formopt.nlp.taylor: test_taylor.py)
     if compile_mode:
         cfg.compile = compile_mode
     return cfg

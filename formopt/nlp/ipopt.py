@@ -8,6 +8,7 @@ Solver settings live in ``configs/solver_<name>.yaml`` (found through
                             # (auto: only where the process solves many NLPs, expect_many_solves)
     compile: false          # false | background | blocking: compiled derivative Functions
                             # (formopt.jit, on disk), see below
+    derivatives: auto       # auto | casadi | taylor: who computes the exact derivatives, see below
     ipopt: {tol: 1.0e-10, max_iter: 500, ...}   # any Ipopt option
 
 :class:`NLPSolver` builds ``nlpsol`` once for an NLP structure (decision vector x, parameter
@@ -33,6 +34,15 @@ builds the uncompiled solver and leaves the compile to a detached process for th
 Same iterates (checked: tests/test_compiled_shooting.py); without a C compiler or with
 ``FORMOPT_JIT=0``: the uncompiled solver. Measured (notes/engine.md, "Compiled shooting NLP"):
 warm build 0.15-0.3 s and solve 2-3x faster than the MX solver, 2-3x slower than expanded.
+
+``derivatives``: ``casadi`` = nlpsol differentiates the NLP's graph (MX, or SX if expanded);
+``taylor`` = the NLP supplies exact ``grad_f`` / ``jac_g`` / ``hess_lag`` from compiled forward
+sensitivities of its RK4 map (:mod:`formopt.nlp.taylor`; passed to :class:`NLPSolver` as
+``derivatives``; then ``expand`` and ``compile`` do not apply); ``auto`` = taylor where the NLP
+offers it (single-shooting RK4 with at most 6 unknowns per deputy) and a C compiler is there,
+unless the config sets ``compile`` or ``expand: true`` (which ask for CasADi's derivatives);
+else casadi. Measured (notes/engine.md, "Taylor derivatives"): the truth shooting Hessian 40 ->
+0.8 ms per evaluation, the same iterates.
 """
 from __future__ import annotations
 
@@ -57,8 +67,9 @@ from ..io import load_yaml
 
 DEFAULT_SOLVER = "solver_ipopt"
 SUCCESS_STATUSES = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
-_CONFIG_KEYS = {"name", "expand", "ipopt", "feas_tol", "description", "compile"}
+_CONFIG_KEYS = {"name", "expand", "ipopt", "feas_tol", "description", "compile", "derivatives"}
 COMPILE_MODES = (False, "background", "blocking")
+DERIVATIVE_MODES = ("auto", "casadi", "taylor")
 # built solvers by structural key, least recently used evicted (formopt.cache: FORMOPT_NLP_CACHE,
 # default 4: a shooting solver of the shipped problems holds 80-90 MB, notes/caches.md)
 _SOLVERS = register("nlp")
@@ -94,6 +105,7 @@ class SolverConfig:
     ipopt: dict = field(default_factory=dict)
     feas_tol: float = 1e-7  # scaled-constraint violation accepted as feasible in the final check
     compile: bool | str = False  # False | "background" | "blocking" (module docstring)
+    derivatives: str = "auto"  # "auto" | "casadi" | "taylor" (module docstring)
 
 
 _CHECKED_OPTIONS: set = set()  # Ipopt option sets check_ipopt_options accepted (canonical JSON)
@@ -238,8 +250,11 @@ def _read_solver_config(path: Path) -> SolverConfig:
     comp = data.get("compile", False)
     if comp not in COMPILE_MODES:
         raise ConfigError(f"{where}.compile: expected false, background or blocking, got {comp!r}")
+    der = data.get("derivatives", "auto")
+    if der not in DERIVATIVE_MODES:
+        raise ConfigError(f"{where}.derivatives: expected one of {', '.join(DERIVATIVE_MODES)}, got {der!r}")
     return SolverConfig(name=str(data.get("name", path.stem)), expand=expand, ipopt=dict(ip), feas_tol=float(feas),
-                        compile=comp)
+                        compile=comp, derivatives=der)
 
 
 @dataclass
@@ -274,7 +289,8 @@ class NLPSolver:
     """nlpsol built once; call :meth:`solve` with parameters, bounds and a warm start."""
 
     def __init__(self, x: ca.MX, f, g, p: Optional[ca.MX] = None, config: SolverConfig | str = DEFAULT_SOLVER,
-                 options: Optional[dict] = None, expand: Optional[bool] = None, name: str = "nlp"):
+                 options: Optional[dict] = None, expand: Optional[bool] = None, name: str = "nlp",
+                 derivatives: Optional[dict] = None):
         cfg = load_solver_config(config) if isinstance(config, str) else config
         self.config = cfg
         nlp = {"x": x, "f": f, "g": g if g is not None else ca.MX(0, 1)}
@@ -295,7 +311,13 @@ class NLPSolver:
         t0 = time.perf_counter()
         self.compiled = "no"  # "loaded" (compiled derivatives), "compiled now", "compiling in background"
         self.solver = None
-        if cfg.compile and not opts["expand"] and isinstance(x, ca.MX):
+        if derivatives:  # exact derivatives supplied (formopt.nlp.taylor): nlpsol generates none
+            problem = ca.Function(f"{name}_problem", [x, nlp.get("p", ca.MX.sym("p", 0, 1))], [nlp["f"], nlp["g"]],
+                                  ["x", "p"], ["f", "g"])
+            opts.update(derivatives, expand=False, no_nlp_grad=True, calc_lam_p=False)
+            self.solver = ca.nlpsol(name, "ipopt", problem, opts)
+            self.compiled = "taylor kernels"
+        elif cfg.compile and not opts["expand"] and isinstance(x, ca.MX):
             self.solver = self._compiled(name, nlp, opts, cfg.compile)
         if self.solver is None:
             self.solver = ca.nlpsol(name, "ipopt", nlp, opts)

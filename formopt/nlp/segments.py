@@ -48,7 +48,7 @@ def block_size(n: int) -> int:
     return next(b for b in BLOCKS if n % b == 0)
 
 
-def _weighted_rows(maps: ModelMaps, X, s, cp):
+def weighted_rows(maps: ModelMaps, X, s, cp):
     """(dt/ds) * (x, y, z^2, 1) of the deputy's LVLH position at s (SX)."""
     L = maps.to_lvlh(X, s, par=cp)
     return maps.dt_ds(s, cp) * ca.vertcat(L[0], L[1], L[2] ** 2, 1), L
@@ -72,7 +72,7 @@ def rk4_block(maps: ModelMaps, b: int) -> ca.Function:
         x, qq = X, q
         for j in range(b):
             sj = s + j * h
-            w, _ = _weighted_rows(maps, x, sj, cp)
+            w, _ = weighted_rows(maps, x, sj, cp)
             qq = qq + h * w
             k1 = f(sj, x, u, p)
             k2 = f(sj + h / 2, x + h / 2 * k1, u, p)
@@ -84,7 +84,7 @@ def rk4_block(maps: ModelMaps, b: int) -> ca.Function:
     return fn
 
 
-def _lvlh_end(maps: ModelMaps) -> ca.Function:
+def lvlh_weights(maps: ModelMaps) -> ca.Function:
     """(X, s, cp) -> (LVLH (6), (dt/ds)(x, y, z^2, 1) (4)) (SX)."""
     key = ("lvlh_w", maps.structure_key())
     fn = _CACHE.get(key)
@@ -92,7 +92,7 @@ def _lvlh_end(maps: ModelMaps) -> ca.Function:
         X = ca.SX.sym("X", maps.nx)
         s = ca.SX.sym("s")
         cp = ca.SX.sym("cp", maps.ncp)
-        w, L = _weighted_rows(maps, X, s, cp)
+        w, L = weighted_rows(maps, X, s, cp)
         fn = ca.Function(f"lvlhw_{maps.name}", [X, s, cp], [L, w], ["X", "s", "cp"], ["L", "w"])
         _CACHE[key] = fn
     return fn
@@ -109,7 +109,7 @@ def segment(maps: ModelMaps, n: int) -> ca.Function:
         b = block_size(n)
         nb = n // b
         blk = rk4_block(maps, b)
-        lw = _lvlh_end(maps)
+        lw = lvlh_weights(maps)
         X0 = ca.MX.sym("X0", maps.nx)
         p = ca.MX.sym("p", maps.model.np)
         cp = ca.MX.sym("cp", maps.ncp)
@@ -172,4 +172,4 @@ def propagate_numeric(maps: ModelMaps, X0, s0: float, S: float, n: int) -> np.nd
     return np.array(Xf).ravel()
 
 
-__all__ = ["segment", "chain", "segment_map", "rk4_block", "block_size", "propagate_numeric", "BLOCKS"]
+__all__ = ["segment", "chain", "segment_map", "rk4_block", "weighted_rows", "lvlh_weights", "block_size", "propagate_numeric", "BLOCKS"]

@@ -68,6 +68,7 @@ from ..periods import orbit_period
 from ..propagate import integrator as cvodes_integrator
 from .ipopt import DEFAULT_SOLVER, NLPSolver, SolveResult, cached_solver, load_solver_config, resolve_expand
 from .lvlh_sx import ModelMaps
+from . import taylor
 from .segments import chain, propagate_numeric
 
 FREE_NAMES = ("x", "y", "z", "vx", "vy", "vz")
@@ -337,26 +338,38 @@ class ShootingNLP:
             return s0 + Ts * ca.DM(k).T / self.spo
         return s0 + Ts * k / self.spo
 
-    def _pieces(self, tag: str, cp, Lsym, cnodes):
-        """Symbolic pieces for one deputy: (variables, given-state parameter, objective,
-        constraints, bounds, LVLH nodes (6, N spo + 1)). cp: chief parameters, Lsym: the scale
-        L, cnodes: chief part at the multiple-shooting nodes 1.. (or None)."""
+    def _pieces(self, tag: str, cp, Lsym, cnodes, z, xg, taylor_ctx=None):
+        """Symbolic pieces for one deputy: (variables, objective, constraints, bounds, LVLH
+        samples (6, 1 + samples), quadratures, kernel-output symbol and value). cp: chief
+        parameters, Lsym: the scale L, cnodes: chief part at the multiple-shooting nodes 1.. (or
+        None), z: the free components (scaled), xg: the given state; ``taylor_ctx`` = (order,
+        zbar): single shooting written with the Taylor polynomials of :mod:`formopt.nlp.taylor`
+        (order 0: the compiled plain map) instead of the segment maps."""
         maps, N, spo, flow = self.maps, self.N, self.spo, self.flow
         c = maps.chief_values(cp)
-        nf = len(self.free)
-        z = ca.MX.sym(f"z_{tag}", nf)
-        xg = ca.MX.sym(f"xg_{tag}", 6)
         sc = scales(maps, Lsym, cp)
-        dx = ca.MX.zeros(6)
-        for j, i in enumerate(self.free):
-            dx[i] = z[j] * sc[i]
-        x0 = xg + dx
+
+        def x0_of(zz):
+            dx = ca.MX.zeros(6)
+            for j, i in enumerate(self.free):
+                dx[i] = zz[j] * sc[i]
+            return xg + dx
+
+        x0 = x0_of(z)
         s0 = c.s0
         Ts = c.Ts
         s_nodes = self._node_grid(s0, Ts)
         g, lbg, ubg = [], [], []
         variables = [z]
-        if self.integrator == "cvodes":  # one adaptive integration returning every node (option)
+        k_sym = k_val = None
+        if taylor_ctx is not None:
+            order, zbar = taylor_ctx
+            q = self._sub_steps()
+            ends, Q, k_sym, k_val = taylor.sampled(
+                maps, lambda zz: maps.to_model(x0_of(zz), s0, par=cp), z, zbar, cp, c.p, s0, Ts / spo, N * spo,
+                [q * (k + 1) for k in range(N * spo // q)], order)
+            self._q_per_orbit = self.sub_per_orbit
+        elif self.integrator == "cvodes":  # one adaptive integration returning every node (option)
             s_nodes = self._node_grid(s0, Ts)
             Xn = flow.nodes(maps.to_model(x0, s0, par=cp), s0, N * Ts, N * spo, p=c.p)
             Ln = flow.lvlh_nodes(Xn, s_nodes, par=cp)
@@ -402,7 +415,17 @@ class ShootingNLP:
         else:
             raise ValueError(f"objective must be geometry or insertion_dv, got {self.objective!r}")
         samples = ca.horzcat(x0, ends)  # LVLH at t = 0 and at every sub-segment end
-        return ca.vertcat(*variables), xg, f, g, lbg, ubg, samples, Q
+        return ca.vertcat(*variables), f, g, lbg, ubg, samples, Q, k_sym, k_val
+
+    def _sub_steps(self) -> int:
+        """RK4 steps per sub-segment (the sampling unit, :meth:`_segments`); sets sub_per_orbit."""
+        spo = self.spo
+        m = spo if self.transcription == "single" else spo // self.npo
+        q = m
+        if self.n_dep > 1 and self.min_sep:
+            q = math.gcd(m, max(1, spo // max(1, self.sep_spo)))
+        self.sub_per_orbit = spo // q
+        return q
 
     def _segments(self, x0, cp, c, cnodes, sc, tag, variables):
         """RK4 transcription by segment maps (formopt.nlp.segments): returns (LVLH at the end
@@ -414,10 +437,7 @@ class ShootingNLP:
         of a joint NLP; the RK4 step is the same whatever q is (uniform grid of spo per orbit)."""
         maps, N, spo = self.maps, self.N, self.spo
         m = spo if self.transcription == "single" else spo // self.npo
-        q = m
-        if self.n_dep > 1 and self.min_sep:
-            q = math.gcd(m, max(1, spo // max(1, self.sep_spo)))
-        self.sub_per_orbit = spo // q
+        q = self._sub_steps()
         h_sub = c.Ts * q / spo
         X0 = maps.to_model(x0, c.s0, par=cp)
         if self.transcription == "single":
@@ -445,23 +465,23 @@ class ShootingNLP:
             return 0
         return self.N * self.npo - 1
 
-    def _build(self) -> None:
-        maps = self.maps
-        cp = maps.cp_sym
-        Lsym = ca.MX.sym("L")
-        ncn = self._n_chief_nodes()
-        cnodes = ca.MX.sym("chief_nodes", maps.n_part, ncn) if ncn > 0 else None
-        xs, ps, fs, gs, lbg, ubg, Ls, Qs = [], [], 0, [], [], [], [], []
+    def _assemble(self, cp, Lsym, cnodes, zs, xgs, order=None, zbars=None):
+        """Objective, constraints, bounds, LVLH samples, quadratures and the Taylor kernel-output
+        symbols / values (empty unless ``order``) of the joint NLP over every deputy."""
+        xs, fs, gs, lbg, ubg, Ls, Qs, ks, kvs = [], 0, [], [], [], [], [], [], []
         for i in range(self.n_dep):
-            x, xg, f, g, lo, hi, samples, Q = self._pieces(f"d{i}", cp, Lsym, cnodes)
+            ctx = None if order is None else (order, zs[i] if zbars is None else zbars[i])
+            x, f, g, lo, hi, samples, Q, k, kv = self._pieces(f"d{i}", cp, Lsym, cnodes, zs[i], xgs[i], ctx)
             xs.append(x)
-            ps.append(xg)
             fs = fs + f
             gs += g
             lbg += lo
             ubg += hi
             Ls.append(samples)
             Qs.append(Q)
+            if k is not None:
+                ks.append(k)
+                kvs.append(kv)
         self.n_sep = 0
         if self.n_dep > 1 and self.min_sep:
             # at t = 0 and every sub-segment end (segments cut to the sampling spacing)
@@ -473,14 +493,39 @@ class ShootingNLP:
                     lbg += [np.nan] * n_s  # (min_separation / L)^2, set by bind()
                     ubg += [np.inf] * n_s
                     self.n_sep += n_s
+        return xs, fs, ca.vertcat(*gs), lbg, ubg, Ls, Qs, ks, kvs
+
+    def _taylor_eligible(self, cfg) -> bool:
+        """Whether this NLP takes its derivatives from formopt.nlp.taylor (solver config
+        ``derivatives``: auto / taylor / casadi; see formopt.nlp.ipopt)."""
+        if cfg.derivatives == "casadi" or (cfg.derivatives == "auto" and (cfg.compile or cfg.expand is True)):
+            return False  # (a config that compiles or expands asks for CasADi's own derivatives)
+        fits = (self.integrator == "rk4" and self.transcription == "single"
+                and len(self.free) <= taylor.MAX_DIRECTIONS)
+        if cfg.derivatives == "taylor" and not fits:
+            raise ValueError("derivatives: taylor needs single-shooting RK4 with at most "
+                             f"{taylor.MAX_DIRECTIONS} free components")
+        return fits and taylor.available()
+
+    def _build(self) -> None:
+        maps = self.maps
+        cp = maps.cp_sym
+        Lsym = ca.MX.sym("L")
+        ncn = self._n_chief_nodes()
+        cnodes = ca.MX.sym("chief_nodes", maps.n_part, ncn) if ncn > 0 else None
+        nf = len(self.free)
+        zs = [ca.MX.sym(f"z_d{i}", nf) for i in range(self.n_dep)]
+        ps = [ca.MX.sym(f"xg_d{i}", 6) for i in range(self.n_dep)]
+        cfg = load_solver_config(self.solver_name)
+        self.derivatives = "taylor" if self._taylor_eligible(cfg) else "casadi"
+        order0 = 0 if self.derivatives == "taylor" else None
+        xs, fs, gg, lbg, ubg, Ls, Qs, _, _ = self._assemble(cp, Lsym, cnodes, zs, ps, order0)
         self.sizes = [int(x.numel()) for x in xs]
         x_all = ca.vertcat(*xs)
         p_chief = [cp, Lsym] + ([ca.vec(cnodes)] if cnodes is not None else [])
         p_all = ca.vertcat(*ps, *p_chief)
-        gg = ca.vertcat(*gs)
         self._lbg0, self._ubg0 = np.array(lbg, float), np.array(ubg, float)
         self.nz = len(self.free)
-        cfg = load_solver_config(self.solver_name)
         expand = resolve_expand(cfg.expand) and self.integrator == "rk4"
         # A square system with a regular Jacobian (as many equations as unknowns, all equalities, no
         # bounds: e.g. vy free with the along-track closure or secular condition, plus multiple-
@@ -498,8 +543,17 @@ class ShootingNLP:
         if self.square and self.square_hessian != "exact" and cfg.ipopt.get("hessian_approximation", "exact") == "exact":
             opts = {"hessian_approximation": "limited-memory"}
         self.hessian = "limited-memory (square system)" if opts else cfg.ipopt.get("hessian_approximation", "exact")
+        derivs = None
+        if self.derivatives == "taylor":
+            zbars = [ca.MX.sym(f"zbar_d{i}", nf) for i in range(self.n_dep)]
+            aux = []
+            for order in ((1, 2) if self.hessian == "exact" else (1,)):
+                _, fo, go, _, _, _, _, ks, kvs = self._assemble(cp, Lsym, cnodes, zs, ps, order, zbars)
+                aux.append((ca.vertcat(*ks), ca.vertcat(*kvs), fo, go))
+            derivs = taylor.derivative_functions(x_all, p_all, ca.vertcat(*zbars), aux[0],
+                                                 aux[1] if len(aux) > 1 else None, f"shoot_{self.maps.name}")
         self.solver = NLPSolver(x_all, fs, gg, p=p_all, config=cfg, expand=expand, options=opts,
-                                name=f"shoot_{self.maps.name}")
+                                name=f"shoot_{self.maps.name}", derivatives=derivs)
         self._eval = ca.Function("shoot_eval", [x_all, p_all], [ca.vertcat(*Ls), ca.vertcat(*Qs), gg])
 
     # ---------------------------------------------------------------- chief binding
