@@ -189,6 +189,9 @@ class LocalPool:
         self.queue.clear()
 
 
+CHUNK_TASKS_PER_WORKER = 8  # Dask: about this many tasks per worker (load balance vs per-task cost)
+
+
 class DaskExecutor:
     """Cases as Dask futures on the cluster at ``scheduler`` ("tcp://host:port", ...) or on a
     ``LocalCluster`` of ``workers`` single-threaded processes (``scheduler="local"``); needs the
@@ -221,6 +224,10 @@ class DaskExecutor:
                 raise ConfigError(f"--scheduler: cannot reach the Dask scheduler at {scheduler} ({exc})") from None
             nw = len(self.client.scheduler_info().get("workers", {}))
             self.where = f"Dask cluster at {scheduler}, {nw} workers"
+        n_workers = n if scheduler == "local" else max(1, nw)
+        # tasks to group cases into (formopt.sweep.runner.chunked): a Dask task costs ~10-20 ms of
+        # scheduling and serialization, as much as a shooting case (notes/engine.md)
+        self.chunk_target = CHUNK_TASKS_PER_WORKER * n_workers
         self.futures: dict = {}
         self.ac = as_completed()
         self.ready: deque = deque()   # finished futures not yet handed out (next_batch returns several)

@@ -104,3 +104,36 @@ def test_neighbour_warm_start_same_optimum_fewer_iterations():
     assert not neighbour_warm_start(sweep_from_mapping({"name": "nb", "base": str(ROOT / "problems/sso_leo_shooting.yaml"),
                                                          "task": "solve", "options": {"warm_start_from_neighbours": False},
                                                          "grid": {"deputies[0].lvlh.r_km[0]": [0.5, 0.6]}}))
+
+
+def test_chunks_keep_grid_order_and_unpack():
+    from formopt.sweep.runner import _unpack, chunked
+
+    units = [{"index": i, "key": f"k{i}"} for i in range(10)]
+    assert chunked(units, 0) == units and chunked(units, 10) == units   # no grouping asked / needed
+    ch = chunked(units, 3)
+    assert [[p["index"] for p in c["chunk"]] for c in ch] == [[0, 1, 2, 3], [4, 5, 6, 7], [8, 9]]
+    recs = {"index": 0, "key": ch[0]["key"], "chunk": [{"index": i, "status": "ok"} for i in range(4)]}
+    assert [(p["index"], r["index"]) for p, r in _unpack(ch[0], recs)] == [(i, i) for i in range(4)]
+    lost = _unpack(ch[1], {"index": 4, "key": ch[1]["key"], "status": "error", "error": "KilledWorker"})
+    assert [(p["key"], r["key"], r["status"]) for p, r in lost] == [(f"k{i}", f"k{i}", "error") for i in range(4, 8)]
+
+
+def test_chunked_sweep_same_cases_as_one_per_task(tmp_path, monkeypatch):
+    """A solve sweep submitted in chunks (as on Dask) writes the same numbers as one case per task."""
+    import csv
+
+    from formopt.executors import LocalPool
+    from formopt.sweep import run_sweep
+    from formopt.sweep.spec import load_sweep
+
+    spec = load_sweep(ROOT / "problems/sweeps/leo_shooting_trade.yaml")
+    spec.grid = [(k, v[:2]) for k, v in spec.grid]
+    run_sweep(spec, tmp_path / "single", workers=1, quiet=True, plots=False)
+    monkeypatch.setattr(LocalPool, "chunk_target", 2, raising=False)
+    run_sweep(spec, tmp_path / "chunks",
+              workers=1, quiet=True, plots=False)
+    rows = [list(csv.DictReader((tmp_path / d / "cases.csv").open())) for d in ("single", "chunks")]
+    assert len(rows[0]) == len(rows[1]) == 4 and all(r["status"] == "ok" for r in rows[1])
+    for a, b in zip(*rows):
+        assert a["key"] == b["key"] and float(a["dv_mps"]) == float(b["dv_mps"])

@@ -183,7 +183,8 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, workers: Optional[int] = Non
     try:
         base_source = str(spec.base_source) if spec.base_source else None
         many = len(todo) >= MANY_SOLVES_CASES * max(1, workers or os.cpu_count() or 1)
-        for unit in submission_units(spec, todo, base_source, many_solves=many, neighbours=neighbour_warm_start(spec)):
+        units = submission_units(spec, todo, base_source, many_solves=many, neighbours=neighbour_warm_start(spec))
+        for unit in chunked(units, getattr(ex, "chunk_target", 0)):
             ex.submit(unit)
         while ex is not None and ex.running:
             got = ex.next_result(0.5)
@@ -294,14 +295,36 @@ def submission_units(spec: SweepSpec, cases: list, base_source, many_solves: boo
     return units
 
 
+MAX_CHUNK = 50  # cases per task at most when an executor asks for chunks (chunked)
+
+
+def chunked(units: list[dict], target_tasks: int) -> list[dict]:
+    """Consecutive single-case units grouped into ``chunk`` units of up to MAX_CHUNK cases, about
+    ``target_tasks`` of them (0: no grouping), each run case after case by one worker
+    (formopt.sweep.worker.run_case). For executors with a per-task cost that matters beside a
+    case of ~10 ms (Dask: scheduling and serialization, measured in notes/engine.md); grid order
+    is kept inside a chunk, so the neighbour warm start still sees the previous case."""
+    singles = [u for u in units if "batch" not in u]
+    if target_tasks <= 0 or len(singles) <= target_tasks:
+        return units
+    size = max(1, min(MAX_CHUNK, -(-len(singles) // target_tasks)))
+    out = [u for u in units if "batch" in u]
+    for k in range(0, len(singles), size):
+        part = singles[k:k + size]
+        out.append(part[0] if len(part) == 1 else
+                   {"index": part[0]["index"], "key": "chunk:" + part[0]["key"], "attempt": 1, "chunk": part})
+    return out
+
+
 def _unpack(payload: dict, rec: dict) -> list[tuple[dict, dict]]:
-    """(case payload, record) pairs of a returned unit; a batch that failed as a whole (worker
-    died, Dask error) gives its error to each of its cases."""
-    if "batch" not in payload:
-        return [(payload, rec)]
-    if "batch" in rec:
-        return list(zip(payload["batch"], rec["batch"]))
-    return [(p, dict(rec, index=p["index"], key=p["key"])) for p in payload["batch"]]
+    """(case payload, record) pairs of a returned unit; a batch or chunk that failed as a whole
+    (worker died, Dask error) gives its error to each of its cases."""
+    for kind in ("batch", "chunk"):
+        if kind in payload:
+            if kind in rec:
+                return list(zip(payload[kind], rec[kind]))
+            return [(p, dict(rec, index=p["index"], key=p["key"])) for p in payload[kind]]
+    return [(payload, rec)]
 
 
 def _payload(spec: SweepSpec, case, base_source, attempt: int) -> dict:

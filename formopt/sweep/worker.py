@@ -87,12 +87,15 @@ def case_options(task: str, options: dict) -> dict:
 
 def run_case(payload: dict) -> dict:
     """Run one case: {index, key, problem (mapping), base_source, task, options, metrics, attempt};
-    or a batch {index, key, batch: [case payloads]} -> {batch: [records]} (:func:`run_batch`)."""
+    or a batch {index, key, batch: [case payloads]} -> {batch: [records]} (:func:`run_batch`);
+    or a chunk {index, key, chunk: [case payloads]} -> {chunk: [records]}, one case after another."""
     from ..problem import problem_from_mapping
     from ..tasks import run_task
 
     if "batch" in payload:
         return run_batch(payload)
+    if "chunk" in payload:  # consecutive cases in one task (formopt.sweep.runner.chunked)
+        return {"index": payload["index"], "key": payload["key"], "chunk": [run_case(p) for p in payload["chunk"]]}
     fault = os.environ.get(FAULT_ENV, "")
     if fault.startswith("exit:") and int(fault[5:]) == payload["index"] and payload.get("attempt", 1) == 1:
         os._exit(17)  # simulate a worker that dies mid-case (tests/test_sweep.py)
