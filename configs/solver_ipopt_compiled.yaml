@@ -7,6 +7,7 @@ name: solver_ipopt_compiled
 expand: auto          # a sweep worker (many solves) expands to SX instead: 2-3x faster per case than
                       # compiled, and then nothing is compiled; a command keeps the MX graph and compiles
 compile: background   # or blocking: compile on a miss in this process (a slow first build)
+derivatives: casadi   # CasADi's derivative Functions, compiled (not formopt.nlp.taylor's kernels)
 ipopt:
   tol: 1.0e-10
   acceptable_tol: 1.0e-8

@@ -3,6 +3,7 @@
 # build-once-solve-many use, e.g. a sweep solving hundreds of cases of one structure per worker.
 name: solver_ipopt_expanded
 expand: true
+derivatives: casadi   # CasADi's AD of the expanded graph (not formopt.nlp.taylor's kernels)
 ipopt:
   tol: 1.0e-10
   acceptable_tol: 1.0e-8
