@@ -156,3 +156,82 @@ def test_kernels_loaded_from_disk_by_a_later_process(ginn, tmp_path, monkeypatch
     _nlp(monkeypatch, maps, "taylor", horizon_orbits=1, free=("vx", "vy"), steps_per_orbit=20)
     assert sorted(p.name for p in tmp_path.iterdir()) == libs  # found by name: nothing rebuilt
     assert all(tmp_path.joinpath(n).stat().st_size > 0 for n in stamps)
+
+
+# --------------------------------------------------------------------------- impulsive NLPs (keeping, reconfiguration)
+def _impulsive(monkeypatch, maps, derivatives, **kw):
+    import formopt.nlp.keeping as K
+
+    cfg = _config(derivatives)
+    monkeypatch.setattr(K, "load_solver_config", lambda name: cfg)
+    return K.ImpulsiveNLP(maps, **kw)
+
+
+def _impulsive_cases(ginn):
+    from formopt.nlp.keeping import ImpulsePlan, Requirement
+
+    d0, d1 = (np.asarray(d.lvlh, float) for d in ginn.deputies)
+    two = ImpulsePlan(count=2, times_orbits=[0.0, 0.5])
+    return {
+        "no_drift truth": ("truth", dict(kind="keeping", horizon_orbits=3, plan=two, requirement=Requirement("no_drift", drift_orbits=2),
+                                         steps_per_orbit=40), [d0], None, None),
+        "box nonlinear": ("nonlinear", dict(kind="keeping", horizon_orbits=2, plan=ImpulsePlan(count=1, times_orbits=[0.25]),
+                                            requirement=Requirement("box", tolerance_km=(0.05, 0.2, 0.05), samples_per_orbit=8),
+                                            steps_per_orbit=40), [d0], None, [d0 * 1.01]),
+        "energy nonlinear": ("nonlinear", dict(kind="keeping", horizon_orbits=1, plan=two, requirement=Requirement("energy_match"),
+                                               steps_per_orbit=40), [d0], None, None),
+        "reconfiguration truth": ("truth", dict(kind="reconfiguration", horizon_orbits=1, plan=two,
+                                                requirement=Requirement("no_drift"), steps_per_orbit=40), [d0], [d1], None),
+        "joint separation hcw": ("hcw", dict(kind="reconfiguration", horizon_orbits=1, plan=ImpulsePlan(count=2, times_orbits=[0.0, 0.6]),
+                                             requirement=Requirement("no_drift"), steps_per_orbit=40, n_deputies=2,
+                                             min_separation_km=0.5, separation_samples_per_orbit=10),
+                                 [d0, d1], [d1, d0], None),
+    }
+
+
+@needs_cc
+@pytest.mark.parametrize("case", ["no_drift truth", "box nonlinear", "energy nonlinear", "reconfiguration truth",
+                                  "joint separation hcw"])
+def test_impulsive_derivatives_equal_casadi(ginn, monkeypatch, case):
+    model, kw, given, targets, refs = _impulsive_cases(ginn)[case]
+    maps = maps_for(ginn, model)
+    ref = _impulsive(monkeypatch, maps, "casadi", length_km=10.0, **kw)
+    tay = _impulsive(monkeypatch, maps, "taylor", length_km=10.0, **kw)
+    assert ref.derivatives == "casadi" and tay.derivatives == "taylor" and ref.n_sep == tay.n_sep
+    n = len(ref.parts)
+    pv0 = np.concatenate([p.parameters(given[i], (targets or [None] * n)[i], (refs or [None] * n)[i])
+                          for i, p in enumerate(ref.parts)])
+    p = ref._pv(pv0, 1e-6)
+    rng = np.random.default_rng(7)
+    nx = int(ref._x.numel())
+    for _ in range(2):
+        x = rng.normal(size=nx) * 0.5
+        lam = rng.normal(size=ref.solver.ng)
+        for name, extra in (("nlp_g", []), ("nlp_grad_f", []), ("nlp_jac_g", []), ("nlp_hess_l", [0.7, lam])):
+            a = ref.solver.solver.get_function(name)(x, p, *extra)
+            b = tay.solver.solver.get_function(name)(x, p, *extra)
+            a = a if isinstance(a, (list, tuple)) else [a]
+            b = b if isinstance(b, (list, tuple)) else [b]
+            for u, v in zip(a, b):
+                u, v = np.array(ca.densify(u)), np.array(ca.densify(v))
+                assert u.shape == v.shape
+                assert np.max(np.abs(u - v)) <= 1e-9 * max(np.max(np.abs(u)), 1e-300), (name, np.max(np.abs(u - v)))
+
+
+@needs_cc
+def test_keeping_truth_same_optimum(ginn, monkeypatch):
+    """problems/keeping_truth_10orbits.yaml's NLP (2 impulses, no drift over 2 orbits, 200 steps per
+    orbit): the same total Δv both ways (Ipopt tol 1e-10 on a smoothed epigraph)."""
+    from formopt.nlp.keeping import ImpulsePlan, Requirement
+
+    maps = maps_for(ginn, "truth")
+    x0 = np.array([5.02, 0.0, 10.0, 0.0, -0.00881341416, 0.0])
+    kw = dict(kind="keeping", horizon_orbits=10, plan=ImpulsePlan(count=2, times_orbits=[0.0, 0.5]),
+              requirement=Requirement("no_drift", drift_orbits=2), steps_per_orbit=200, length_km=11.18)
+    out = [_impulsive(monkeypatch, maps, d, **kw).solve([x0], [np.zeros((2, 3))]) for d in ("casadi", "taylor")]
+    (oa,), ra, _ = out[0]
+    (ob,), rb, _ = out[1]
+    assert ra.success and rb.success
+    print(f"total dv {oa.total_dv_kms * 1e6:.9f} / {ob.total_dv_kms * 1e6:.9f} mm/s, iterations {ra.iterations} / {rb.iterations}")
+    assert abs(ob.total_dv_kms / oa.total_dv_kms - 1) < 1e-8
+    assert np.max(np.abs(ob.dv_kms - oa.dv_kms)) < 1e-8 * oa.total_dv_kms

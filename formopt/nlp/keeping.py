@@ -72,7 +72,9 @@ import numpy as np
 
 from .ipopt import DEFAULT_SOLVER, NLPSolver, SolveResult, cached_solver, load_solver_config
 from .lvlh_sx import ModelMaps
-from .segments import chain, propagate_numeric, segment
+from . import taylor
+from .dynamics import SegmentDynamics, TaylorDynamics
+from .segments import propagate_numeric
 from .shooting import DEFAULT_STEPS, Flow, lsq_slope, numeric, orbit_s, quadrature_means, scales, structural_key
 
 REQUIREMENTS = ("energy_match", "no_drift", "box")
@@ -134,7 +136,8 @@ class DeputyTranscription:
     def __init__(self, maps: ModelMaps, kind: str, horizon_orbits: float, plan: ImpulsePlan,
                  requirement: Requirement, steps_per_orbit: int, length_km: float, transcription: str = "single",
                  max_dv_kms: Optional[float] = None, separation_samples_per_orbit: int = 0, tag: str = "d",
-                 epigraph: str = "sqrt", eps_sym=None, cp_sym=None, L_sym=None, chief_imp_sym=None, Td_sym=None):
+                 epigraph: str = "sqrt", eps_sym=None, cp_sym=None, L_sym=None, chief_imp_sym=None, Td_sym=None,
+                 derivatives: str = "casadi"):
         self.eps_sym = eps_sym
         self.maps, self.kind, self.H, self.plan, self.req = maps, kind, float(horizon_orbits), plan, requirement
         self.build_maps = maps
@@ -158,36 +161,48 @@ class DeputyTranscription:
         self.chief_imp_sym = chief_imp_sym if self.n_chief_imp else None
         self.flow = Flow(maps)
         self.sep_spo = int(separation_samples_per_orbit)
-        self._build()
+        self._syms: dict = {}
+        self.derivatives = derivatives
+        self._build(self.dynamics(0 if derivatives == "taylor" else None))
         self.bind(maps, self.L)
 
     # ---------------------------------------------------------------- helpers
     def _n_steps(self, length_orbits: float) -> int:
         return max(2, int(math.ceil(self.spo * length_orbits - 1e-9)))
 
-    def _segment(self, X, s_a, S, n, p, cp, every: Optional[int] = None):
-        """End state of an n-step RK4 segment of length S from s_a (formopt.nlp.segments), and
-        the deputy's LVLH samples [(step index j, LVLH (6))] at j = 0, every, 2 every, ... <= n
-        when ``every`` is given (the segment is then a chain of ``every``-step sub-segments and
-        a remainder, all with the same step S / n)."""
-        if not every:
-            Xf, _, _ = segment(self.maps, n)(X, p, cp, s_a, S)
-            return Xf, []
-        k, r = n // every, n % every
-        samples = [(0, self._lvlh(X, s_a, cp))]
-        Xs, Lf, _ = chain(self.maps, every, k)(X, p, cp, s_a, S * every / n)
-        samples += [((j + 1) * every, Lf[:, j]) for j in range(k)]
-        Xf = Xs[:, -1]
-        if r:
-            Xf, _, _ = segment(self.maps, r)(Xf, p, cp, s_a + S * (k * every) / n, S * r / n)
-        return Xf, samples
+    def _sym(self, name: str, rows: int, cols: int = 1) -> ca.MX:
+        """The MX symbol ``name`` of this deputy, the same one in every build (the CasADi and the
+        Taylor expressions of one NLP share their decisions and parameters)."""
+        if name not in self._syms:
+            self._syms[name] = ca.MX.sym(f"{name}_{self.tag}", rows, cols)
+        return self._syms[name]
+
+    def dynamics(self, order: Optional[int], zbar=None):
+        """The state algebra of a build (formopt.nlp.dynamics): CasADi's segment maps (order
+        None) or a Taylor chain of that order in the impulses about ``zbar`` (this deputy's
+        slice of the decisions; order 0: the plain compiled map)."""
+        c = self.maps.chief_values(self.cp_sym)
+        w_dv = self._sym("dv", 3 * self.K)
+        if order is None:
+            return SegmentDynamics(self.maps, c.p, self.cp_sym, w_dv)
+        return TaylorDynamics(self.maps, c.p, self.cp_sym, w_dv, w_dv if zbar is None else zbar, order)
+
+    def taylor_expressions(self, order: int, zbar) -> tuple:
+        """(f, g, separation nodes, kernel-output symbols, their values) of this deputy written
+        with the Taylor polynomials of ``order`` about ``zbar`` (the auxiliary NLPs of
+        formopt.nlp.taylor); the transcription's own attributes are left as they are."""
+        dyn = self.dynamics(order, zbar)
+        f, g, sep = self._build(dyn, main=False)
+        return f, g, sep, dyn.k_syms, dyn.k_vals
 
     def _lvlh(self, X, s, par=None):
         """Deputy LVLH state of model state X at s (par: chief parameters, default the bound chief)."""
         return self.flow.lvlh(X, s, self._cp_dm if par is None else par)
 
     # ---------------------------------------------------------------- build
-    def _build(self) -> None:
+    def _build(self, dyn, main: bool = True):
+        """Write the NLP pieces with the state algebra ``dyn``; ``main``: set this transcription's
+        attributes (else return (f, g, separation nodes) only)."""
         maps, K, plan, req = self.maps, self.K, self.plan, self.req
         cp, Lsym = self.cp_sym, self.L_sym
         c = maps.chief_values(cp)
@@ -195,9 +210,9 @@ class DeputyTranscription:
         vs = Lsym * c.n
         Ts, s0 = c.Ts, c.s0
         s_end = s0 + self.H * Ts
-        xg = ca.MX.sym(f"xg_{self.tag}", 6)
-        w_dv = ca.MX.sym(f"dv_{self.tag}", 3 * K)
-        w_sig = ca.MX.sym(f"sig_{self.tag}", K)
+        xg = self._sym("xg", 6)
+        w_dv = self._sym("dv", 3 * K)
+        w_sig = self._sym("sig", K)
         pars = [xg]
         variables = [w_dv, w_sig]
         lbx = [-np.inf] * (3 * K) + [0.0] * K
@@ -208,7 +223,7 @@ class DeputyTranscription:
         self._box_axis_rows = []
         tau = None
         if plan.free_times:
-            tau = ca.MX.sym(f"tau_{self.tag}", K)
+            tau = self._sym("tau", K)
             variables.append(tau)
             t_min, t_max = plan.window_orbits or (0.0, self.H)
             lbx += [t_min] * K
@@ -235,53 +250,52 @@ class DeputyTranscription:
             ubg.append(np.inf)
         f = ca.sum1(w_sig)
         # trajectory
-        X = maps.to_model(xg, s0, par=cp)
+        X = dyn.start(lambda zz: maps.to_model(xg, s0, par=cp))
         s_prev = s0
         t_prev = 0.0  # orbits (structural)
-        self.sep_nodes = []  # (time in orbits, position expr) for joint separation constraints
+        self._dyn = dyn
+        sep_nodes = self._sep_build = []  # (time in orbits, position expr) for joint separation constraints
         node_vars = []
         for k in range(K):
             if plan.free_times:
                 n = self._n_steps(self.window[1] if k == 0 else self.window[1] - self.window[0])
-                X, _ = self._segment(X, s_prev, s_imp[k] - s_prev, n, c.p, cp)
+                X, _ = dyn.segment(X, s_prev, s_imp[k] - s_prev, n)
             else:
                 length = plan.times_orbits[k] - t_prev
                 if length > 1e-12:
                     n = self._n_steps(length)
-                    X, samples = self._segment(X, s_prev, s_imp[k] - s_prev, n, c.p, cp, self._sep_every(n, length))
+                    X, samples = dyn.segment(X, s_prev, s_imp[k] - s_prev, n, self._sep_every(n, length))
                     self._collect_sep(samples, n, length, t_prev)
             if self.transcription == "multiple" and (k > 0 or plan.times_orbits[0] > 0):
                 # node: the LVLH state before impulse k as an unknown + continuity
-                xi = ca.MX.sym(f"xi_{self.tag}_{k}", 6)
+                xi = self._sym(f"xi{k}", 6)
                 node_vars.append(xi)
                 variables.append(xi)
                 lbx += [-np.inf] * 6
                 ubx += [np.inf] * 6
-                Lend = self._lvlh(X, s_imp[k], cp)
+                Lend = dyn.lvlh(X, s_imp[k])
                 g.append(Lend / sc - xi)
                 lbg += [0.0] * 6
                 ubg += [0.0] * 6
                 cpk = self.chief_imp_sym[:, k] if self.n_chief_imp else None
                 X = maps.to_model(xi * sc, s_imp[k], cpk, par=cp)
-            X = maps.apply_dv(X, dvs[k], s_imp[k], par=cp)
+            X = dyn.jump(X, lambda XX, zz, k=k: maps.apply_dv(XX, _vecs(zz, K)[k] * vs, s_imp[k], par=cp))
             s_prev = s_imp[k]
             if not plan.free_times:
                 t_prev = plan.times_orbits[k]
-        self.node_vars = node_vars
         X_last, s_last = X, s_prev
-        self.X_last_expr = X_last
         # requirement
         params_extra = []
         if self.kind == "reconfiguration":
-            xT = ca.MX.sym(f"xT_{self.tag}", 6)  # target LVLH state at the end of the horizon
+            xT = self._sym("xT", 6)  # target LVLH state at the end of the horizon
             params_extra.append(xT)
-            Xend = self._propagate_to_end(X_last, s_last, t_prev, s_end, c.p, cp)
-            g.append((self._lvlh(Xend, s_end, cp) - xT) / sc)
+            Xend = self._propagate_to_end(X_last, s_last, t_prev, s_end)
+            g.append((dyn.lvlh(Xend, s_end) - xT) / sc)
             lbg += [0.0] * 6
             ubg += [0.0] * 6
             self.formulation = "end state = target relative orbit propagated in the model (6 equations)"
         elif req.type == "energy_match":
-            dE = maps.energy_difference(X_last, s_last, par=cp)
+            dE = maps.energy_difference(dyn.state(X_last), s_last, par=cp)
             if dE is None:
                 raise ValueError(f"energy_match needs a Keplerian model, got {maps.name}")
             Escale = c.n**2 * c.a * Lsym
@@ -291,7 +305,7 @@ class DeputyTranscription:
             self.formulation = "deputy Keplerian energy = chief's after the last impulse (book Eq. 4.37)"
         elif req.type == "no_drift":
             M = self.drift_orbits()
-            _, _, Q = chain(maps, self.spo, M)(X_last, c.p, cp, s_last, self.Td_sym)
+            Q = dyn.chain_q(X_last, s_last, self.Td_sym, self.spo, M)
             g.append(lsq_slope(quadrature_means(Q, 1, M, 1)) / Lsym)
             lbg.append(0.0)
             ubg.append(0.0)
@@ -300,7 +314,7 @@ class DeputyTranscription:
             t_keep = self.keep_from()
             if plan.free_times:
                 n = self._n_steps(max(t_keep - self.window[0], 1e-3))
-                Xk, _ = self._segment(X_last, s_last, s0 + t_keep * Ts - s_last, n, c.p, cp)
+                Xk, _ = dyn.segment(X_last, s_last, s0 + t_keep * Ts - s_last, n)
             else:
                 Xk = X_last
             span = self.H - t_keep
@@ -309,9 +323,9 @@ class DeputyTranscription:
             n = nsamp * q
             s_keep = s0 + t_keep * Ts
             idx = list(range(0, n + 1, q))
-            _, Lf, _ = chain(maps, q, nsamp)(Xk, c.p, cp, s_keep, span * Ts / nsamp)
-            Ls = ca.horzcat(self._lvlh(Xk, s_keep, cp), Lf)
-            rref = ca.MX.sym(f"rref_{self.tag}", 3, len(idx))
+            Lf = dyn.chain_l(Xk, s_keep, span * Ts / nsamp, q, nsamp)
+            Ls = ca.horzcat(dyn.lvlh(Xk, s_keep), Lf)
+            rref = self._sym("rref", 3, len(idx))
             params_extra.append(ca.vec(rref))
             self._box_grid = (t_keep, span, n, idx)
             d = Ls[0:3, :] - rref
@@ -337,10 +351,15 @@ class DeputyTranscription:
                                     f"[{t_keep:g}, {self.H:g}] orbits")
         else:
             raise ValueError(f"unknown requirement {req.type!r}")
+        gg = ca.vertcat(*g) if g else ca.MX(0, 1)
+        if not main:
+            return f, gg, sep_nodes
+        self.node_vars = node_vars
+        self.sep_nodes = sep_nodes
         self.x_vars = ca.vertcat(*variables)
         self.p_vars = ca.vertcat(*pars, *params_extra)
         self.f = f
-        self.g = ca.vertcat(*g) if g else ca.MX(0, 1)
+        self.g = gg
         self._lbx0, self._ubx0 = np.array(lbx, float), np.array(ubx, float)
         self._lbg0, self._ubg0 = np.array(lbg, float), np.array(ubg, float)
         self.tau = tau
@@ -396,16 +415,17 @@ class DeputyTranscription:
             raise ValueError("box with free_times needs requirement.from_orbits")
         return float(max(self.plan.times_orbits))
 
-    def _propagate_to_end(self, X, s_last, t_last_orbits, s_end, p, cp):
+    def _propagate_to_end(self, X, s_last, t_last_orbits, s_end):
+        dyn = self._dyn
         if self.plan.free_times:
             n = self._n_steps(self.H - self.window[0])
-            Xe, _ = self._segment(X, s_last, s_end - s_last, n, p, cp)
+            Xe, _ = dyn.segment(X, s_last, s_end - s_last, n)
             return Xe
         length = self.H - t_last_orbits
         if length <= 1e-12:
             return X
         n = self._n_steps(length)
-        Xe, samples = self._segment(X, s_last, s_end - s_last, n, p, cp, self._sep_every(n, length))
+        Xe, samples = dyn.segment(X, s_last, s_end - s_last, n, self._sep_every(n, length))
         self._collect_sep(samples, n, length, t_last_orbits)
         return Xe
 
@@ -416,8 +436,8 @@ class DeputyTranscription:
         return max(1, int(round(n / max(1, self.sep_spo * length))))
 
     def _collect_sep(self, samples, n, length, t_a_orbits):
-        for j, L in samples:
-            self.sep_nodes.append((t_a_orbits + length * j / n, L[0:3]))
+        for j, L in samples:  # into the list of the build in progress
+            self._sep_build.append((t_a_orbits + length * j / n, L[0:3]))
 
     def _chief_at_impulses(self):
         """Numeric chief part at each fixed impulse time (truth, nonlinear) of the bound chief,
@@ -543,13 +563,16 @@ class ImpulsiveNLP:
         self.eps = ca.MX.sym("eps")
         L_sym = ca.MX.sym("L")
         Td_sym = ca.MX.sym("Td")
+        cfg = load_solver_config(solver)
+        self.derivatives = "taylor" if _taylor_fits(cfg, plan, transcription) else "casadi"
         first = DeputyTranscription(maps, kind, horizon_orbits, plan, requirement, spo, length_km, transcription,
                                     max_dv_kms, sep, tag="d0", epigraph=epigraph, eps_sym=self.eps, L_sym=L_sym,
-                                    Td_sym=Td_sym)
+                                    Td_sym=Td_sym, derivatives=self.derivatives)
         self.parts = [first] + [DeputyTranscription(maps, kind, horizon_orbits, plan, requirement, spo, length_km,
                                                     transcription, max_dv_kms, sep, tag=f"d{i}", epigraph=epigraph,
                                                     eps_sym=self.eps, cp_sym=first.cp_sym, L_sym=L_sym,
-                                                    chief_imp_sym=first.chief_imp_sym, Td_sym=Td_sym)
+                                                    chief_imp_sym=first.chief_imp_sym, Td_sym=Td_sym,
+                                                    derivatives=self.derivatives)
                                 for i in range(1, n_deputies)]
         self.maps = maps
         self.build_maps = maps
@@ -558,28 +581,43 @@ class ImpulsiveNLP:
         x = ca.vertcat(*[p.x_vars for p in self.parts])
         pp = ca.vertcat(*[p.p_vars for p in self.parts], self.eps, first.chief_parameter_symbols())
         f = sum(p.f for p in self.parts)
-        g = [p.g for p in self.parts]
-        self.n_sep = 0
-        if sep:
-            for i in range(n_deputies):
-                for j in range(i + 1, n_deputies):
-                    A, B = self.parts[i].sep_nodes, self.parts[j].sep_nodes
-                    for (sa, ra), (sb, rb) in zip(A, B):
-                        assert abs(sa - sb) < 1e-9
-                        g.append(ca.sumsqr(ra - rb) / L_sym**2)
-                        self.n_sep += 1
-        self.g = ca.vertcat(*g)
+        self.g = ca.vertcat(*[p.g for p in self.parts], *self._separations([p.sep_nodes for p in self.parts], L_sym))
+        self.n_sep = int(self.g.numel()) - sum(int(p.g.numel()) for p in self.parts)
         self.sizes = [int(p.x_vars.numel()) for p in self.parts]
         self.epigraph = epigraph
         self.formulation = self.parts[0].formulation
-        cfg = load_solver_config(solver)
-        self.solver = NLPSolver(x, f, self.g, p=pp, config=cfg, name=f"impulsive_{maps.name}")
+        derivs = None
+        if self.derivatives == "taylor":
+            zbar = ca.MX.sym("zbar", x.sparsity())
+            aux, off = [], 0
+            orders = (1, 2) if cfg.ipopt.get("hessian_approximation", "exact") == "exact" else (1,)
+            for order in orders:
+                fo, go, seps, ks, kvs, off = 0, [], [], [], [], 0
+                for p, size in zip(self.parts, self.sizes):
+                    fi, gi, si, ki, kvi = p.taylor_expressions(order, zbar[off:off + 3 * p.K])
+                    off += size
+                    fo, go, seps, ks, kvs = fo + fi, go + [gi], seps + [si], ks + ki, kvs + kvi
+                aux.append((ca.vertcat(*ks), ca.vertcat(*kvs), fo, ca.vertcat(*go, *self._separations(seps, L_sym))))
+            derivs = taylor.derivative_functions(x, pp, zbar, aux[0], aux[1] if len(aux) > 1 else None,
+                                                 f"impulsive_{maps.name}")
+        self.solver = NLPSolver(x, f, self.g, p=pp, config=cfg, name=f"impulsive_{maps.name}", derivatives=derivs)
         self._sep_fn = None
         if self.n_sep:
             self._sep_fn = ca.Function("sep", [x, pp], [self.g[-self.n_sep:]])
         self._x, self._p = x, pp
         self.build_s = time.perf_counter() - t0  # transcription of every deputy + nlpsol
         self.bind(maps, self.L)
+
+    @staticmethod
+    def _separations(nodes: list, L_sym) -> list:
+        """|r_i - r_j|^2 / L^2 at the common separation samples of every pair of deputies."""
+        rows = []
+        for i in range(len(nodes)):
+            for j in range(i + 1, len(nodes)):
+                for (sa, ra), (sb, rb) in zip(nodes[i], nodes[j]):
+                    assert abs(sa - sb) < 1e-9
+                    rows.append(ca.sumsqr(ra - rb) / L_sym**2)
+        return rows
 
     def bind(self, maps: ModelMaps, length_km: Optional[float] = None) -> "ImpulsiveNLP":
         """Use this built NLP for ``maps``' chief (same model structure) and scale ``length_km``
@@ -693,6 +731,19 @@ class ImpulsiveNLP:
         if self._sep_fn is not None:
             sep = float(np.sqrt(np.min(np.array(self._sep_fn(res.x, self._pv(pv0, 0.0))).ravel())) * self.parts[0].L)
         return outs, res, sep
+
+
+def _taylor_fits(cfg, plan: ImpulsePlan, transcription: str) -> bool:
+    """Whether an impulsive NLP takes its derivatives from formopt.nlp.taylor (solver config
+    ``derivatives``, as for shooting): fixed impulse times, single shooting, at most
+    taylor.MAX_DIRECTIONS / 3 impulses per deputy, and a C compiler."""
+    if cfg.derivatives == "casadi" or (cfg.derivatives == "auto" and (cfg.compile or cfg.expand is True)):
+        return False
+    fits = not plan.free_times and transcription == "single" and 3 * int(plan.count) <= taylor.MAX_DIRECTIONS
+    if cfg.derivatives == "taylor" and not fits:
+        raise ValueError("derivatives: taylor needs fixed impulse times, single shooting and at most "
+                         f"{taylor.MAX_DIRECTIONS // 3} impulses per deputy")
+    return fits and taylor.available()
 
 
 def impulsive_solver(maps: ModelMaps, **kw) -> ImpulsiveNLP:

@@ -40,6 +40,7 @@ CasADi's derivatives (on the virtual machine the kernel is no faster than expand
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Sequence
 
@@ -162,80 +163,177 @@ KERNEL_FLAGS: tuple[str, ...] = ("-O1", "-fPIC", "-shared")  # measured: -O1 of 
 # (nz = 3, ~6 k instructions) compiles in 1.3 s and runs 2 us per step; -O3 gains little for its compile time
 
 
+def _pair_columns(J, z, nz: int):
+    """The second-derivative columns d2Y / dz_i dz_j (i <= j, :func:`pairs` order) from the
+    Jacobian J = dY/dz, with one Jacobian call."""
+    m = int(J.shape[0])
+    H = ca.jacobian(ca.vec(J), z)  # row r + m i: d J[r, i] / dz
+    return ca.horzcat(*[H[m * i:m * (i + 1), j] for i, j in pairs(nz)])
+
+
 def _quad(S2, dz, nz: int):
     """1/2 sum_ij S2_ij dz_i dz_j from the pair columns of S2 (i <= j)."""
     terms = [(0.5 if i == j else 1.0) * dz[i] * dz[j] for i, j in pairs(nz)]
     return ca.mtimes(S2, ca.vertcat(*terms))
 
 
+@dataclass
+class State:
+    """A model state along a :class:`Chain`: ``poly`` the state as an MX expression of the
+    decisions z (order 0: exact; orders 1, 2: its Taylor polynomial about zbar, written with
+    kernel-output symbols), ``val`` = (X, S1, S2) at zbar (value, first and second derivatives
+    of the deputy rows; order 0: (X,)) as expressions of zbar and the parameters only."""
+
+    poly: ca.MX
+    val: tuple
+
+
+class Chain:
+    """One deputy's trajectory with exact derivatives to ``order`` in the decisions ``z`` about
+    ``zbar`` (module docstring): :meth:`start` from an initial state, :meth:`run` fixed-step RK4
+    stretches with samples, :meth:`jump` algebraic maps (impulses). ``k_syms`` / ``k_vals``
+    collect the kernel-output symbols of the polynomials and their values: the auxiliary NLP's
+    extra parameters (:func:`derivative_functions`)."""
+
+    def __init__(self, maps: ModelMaps, z, zbar, order: int, p, cp):
+        self.maps, self.z, self.zbar, self.order, self.p, self.cp = maps, z, zbar, int(order), p, cp
+        self.nz = int(z.numel())
+        self.rows = deputy_rows(maps)
+        self.npair = len(pairs(self.nz))
+        self.dz = z - zbar if self.order else None
+        self.lw = lvlh_weights(maps)
+        self.k_syms: list = []
+        self.k_vals: list = []
+
+    def start(self, x0_of: Callable) -> State:
+        """The state x0_of(z) (an MX function of the decisions)."""
+        if self.order == 0:
+            X = x0_of(self.z)
+            return State(X, (X,))
+        zz = ca.MX.sym("zz", self.nz)  # (zbar may be a slice of a larger symbol: differentiate in zz)
+        X0 = x0_of(zz)
+        S1 = ca.jacobian(X0[self.rows], zz)
+        val = [X0, S1]
+        if self.order == 2:
+            val.append(_pair_columns(S1, zz, self.nz))
+        return State(x0_of(self.z), tuple(ca.substitute(val, [zz], [self.zbar])))
+
+    def _poly(self, X, S1, S2, dz, q=None):
+        """The full state (and quadrature rows) of the Taylor polynomial with value X (+ q) and
+        derivative columns S1, S2 over the deputy rows (+ quadrature rows)."""
+        v = ca.vertcat(X[self.rows], *([q] if q is not None else [])) + ca.mtimes(S1, dz)
+        if S2 is not None:
+            v = v + _quad(S2, dz, self.nz)
+        parts = [X[i] for i in range(self.maps.nx)]
+        for r, i in enumerate(self.rows):
+            parts[i] = v[r]
+        return ca.vertcat(*parts), (v[len(self.rows):] if q is not None else None)
+
+    def jump(self, state: State, fn: Callable) -> State:
+        """The state fn(X, z) right after an algebraic map of the state (an impulse); fn must
+        leave the chief's rows alone."""
+        poly = fn(state.poly, self.z)
+        if self.order == 0:
+            return State(poly, (poly,))
+        nd = len(self.rows)
+        Xs = ca.MX.sym("Xs", self.maps.nx)
+        S1s = ca.MX.sym("S1s", nd, self.nz)
+        S2s = ca.MX.sym("S2s", nd, self.npair) if self.order == 2 else None
+        d = ca.MX.sym("d", self.nz)
+        XT, _ = self._poly(Xs, S1s, S2s, d)
+        Y = fn(XT, self.zbar + d)
+        chief = [i for i in range(self.maps.nx) if i not in self.rows]
+        if chief and ca.depends_on(Y[chief], d):
+            raise ValueError("a jump may not move the chief's part of the state")
+        J = ca.jacobian(Y[self.rows], d)
+        outs = [Y, J]
+        if self.order == 2:
+            outs.append(_pair_columns(J, d, self.nz))
+        own = [Xs, S1s, d] + ([S2s] if S2s is not None else [])
+        others = [v for v in ca.symvar(ca.vertcat(*[ca.vec(o) for o in outs]))
+                  if not any(ca.is_equal(v, o) for o in own)]
+        ins = [Xs, S1s] + ([S2s] if S2s is not None else []) + [d] + others
+        G = ca.Function("jump", ins, outs).expand()  # algebra only: SX evaluates it fastest
+        val = G(*state.val, ca.MX.zeros(self.nz), *others)
+        return State(poly, tuple(val))
+
+    def run(self, state: State, s_a, h, n: int, ends: Sequence[int] = ()) -> tuple[State, dict]:
+        """n RK4 steps of length h from s_a: (the end state, {e: (L, w, q)} for every e in
+        ``ends`` and n: the deputy's LVLH state, the weighted rows (dt/ds)(x, y, z^2, 1) and the
+        left-point quadrature sums since s_a, e steps in)."""
+        n = int(n)
+        order, nz, npair = self.order, self.nz, self.npair
+        at = sorted({int(e) for e in ends if 0 < int(e) <= n} | {n})
+        ker = compiled_kernel(self.maps, nz, order)
+        acc = ker.mapaccum(f"tay{order}_{n}", n, list(range(order + 2)), list(range(order + 2)))
+        args = [state.val[0], ca.MX.zeros(NQ)]
+        if order >= 1:
+            args.append(ca.vertcat(state.val[1], ca.MX.zeros(NQ, nz)))
+        if order == 2:
+            args.append(ca.vertcat(state.val[2], ca.MX.zeros(NQ, npair)))
+        outs = acc(*args, self.p, self.cp, s_a + h * ca.DM(np.arange(n)).T, h)
+        widths = (1, 1, nz, npair)[:order + 2]
+        cols = [ca.horzcat(*[o[:, (e - 1) * w:e * w] for e in at]) for o, w in zip(outs, widths)]
+        nd = len(self.rows)
+        end_val = tuple([cols[0][:, -1]] + [c[:nd, -w:] for c, w in zip(cols[2:], widths[2:])])
+        if order:
+            k_val = ca.vertcat(*[ca.vec(c) for c in cols])
+            k_sym = ca.MX.sym(f"k{order}_{len(self.k_syms)}", k_val.sparsity())
+            self.k_syms.append(k_sym)
+            self.k_vals.append(k_val)
+            off, cols = 0, []
+            for o, w in zip(outs, widths):
+                size = int(o.shape[0]) * w * len(at)
+                cols.append(ca.reshape(k_sym[off:off + size], int(o.shape[0]), w * len(at)))
+                off += size
+        samples = {}
+        for m, e in enumerate(at):
+            X, q = cols[0][:, m], cols[1][:, m]
+            if order:
+                S2 = cols[3][:, m * npair:(m + 1) * npair] if order == 2 else None
+                X, q = self._poly(X, cols[2][:, m * nz:(m + 1) * nz], S2, self.dz, q)
+            L, w = self.lw(X, s_a + h * e, self.cp)
+            samples[e] = (L, w, q, X)
+        return State(samples[n][3], end_val), samples
+
+    def lvlh(self, state: State, s):
+        """(LVLH state, weighted rows) of a state at s."""
+        return self.lw(state.poly, s, self.cp)
+
+
+def quadratures(w0, samples: dict, ends: Sequence[int], h):
+    """Trapezoid-rule time quadratures (4, len(ends)) of (x, y, z^2, 1) between consecutive
+    samples of one :meth:`Chain.run` (the first from its start, where the weighted rows are
+    ``w0``): the ``Q`` of :func:`formopt.nlp.segments.chain` over the same nodes."""
+    Q, prev_q, prev_w = [], ca.MX.zeros(NQ), w0
+    for e in ends:
+        _, w, q, _ = samples[int(e)]
+        Q.append(q - prev_q + h / 2 * (w - prev_w))
+        prev_q, prev_w = q, w
+    return ca.horzcat(*Q)
+
+
 def sampled(maps: ModelMaps, x0_of: Callable, z, zbar, cp, p, s0, h, n_steps: int, ends: Sequence[int], order: int):
     """LVLH states and time quadratures at sample points of one RK4 chain from the epoch, as
-    Taylor polynomials in the decisions ``z`` about ``zbar`` (module docstring).
+    Taylor polynomials in the decisions ``z`` about ``zbar`` (module docstring; single shooting).
 
     ``x0_of(zz)``: the model's initial state (MX) as a function of the decisions; ``n_steps``
     uniform steps of length ``h`` from ``s0``; ``ends``: increasing step counts (1..n_steps) at
     which samples are taken. Returns (L, Q, k_sym, k_val): L (6, len(ends)) the deputy's LVLH
     state at each sample and Q (4, len(ends)) the trapezoid-rule time quadratures of
     (x, y, z^2, 1) between consecutive samples (the first from the epoch): the same quantities as
-    the ``Lf`` and ``Q`` outputs of :func:`formopt.nlp.segments.chain`.
-
-    ``order`` 0: plain values (the kernel runs at ``z``; ``zbar`` is ignored; k_sym, k_val None).
-    Orders 1 and 2: L and Q are exact to that order at z = zbar and are written in terms of a
-    symbol ``k_sym`` standing for the kernel's outputs at the samples, whose value is the MX
-    expression ``k_val`` (of zbar and the parameters): an auxiliary NLP takes k_sym as a
-    parameter, so that its derivatives never differentiate the kernel (which has none)."""
-    nz = int(z.numel())
-    rows = deputy_rows(maps)
-    nd = len(rows)
-    base = z if order == 0 else zbar
-    X0 = x0_of(base)
-    ker = compiled_kernel(maps, nz, order)
-    acc = ker.mapaccum(f"tay{order}_{n_steps}", int(n_steps), list(range(order + 2)), list(range(order + 2)))
-    s_steps = s0 + h * ca.DM(np.arange(n_steps)).T
-    args = [X0, ca.MX.zeros(NQ)]
-    npair = len(pairs(nz))
-    if order >= 1:
-        S1 = ca.jacobian(X0[rows], base)
-        args.append(ca.vertcat(S1, ca.MX.zeros(NQ, nz)))
-    if order == 2:
-        S2 = ca.horzcat(*[ca.jacobian(S1[:, i], base)[:, j] for i, j in pairs(nz)])
-        args.append(ca.vertcat(S2, ca.MX.zeros(NQ, npair)))
-    outs = acc(*args, p, cp, s_steps, h)
-    widths = (1, 1, nz, npair)[:order + 2]
-    cols = [ca.horzcat(*[o[:, (int(e) - 1) * w:int(e) * w] for e in ends]) for o, w in zip(outs, widths)]
-    k_val = k_sym = None
-    if order:
-        k_val = ca.vertcat(*[ca.vec(c) for c in cols])
-        k_sym = ca.MX.sym(f"k{order}", k_val.sparsity())
-        off, cols = 0, []
-        for o, w in zip(outs, widths):
-            size = int(o.shape[0]) * w * len(ends)
-            cols.append(ca.reshape(k_sym[off:off + size], int(o.shape[0]), w * len(ends)))
-            off += size
-    dz = z - zbar if order else None
-    lw = lvlh_weights(maps)
-    Ls, ws, qs = [], [], []
-    for m, e in enumerate(ends):
-        X, q = cols[0][:, m], cols[1][:, m]
-        if order >= 1:
-            v = ca.vertcat(X[rows], q) + ca.mtimes(cols[2][:, m * nz:(m + 1) * nz], dz)
-            if order == 2:
-                v = v + _quad(cols[3][:, m * npair:(m + 1) * npair], dz, nz)
-            parts = [X[i] for i in range(maps.nx)]
-            for r, i in enumerate(rows):
-                parts[i] = v[r]
-            X, q = ca.vertcat(*parts), v[nd:]
-        L, w = lw(X, s0 + h * int(e), cp)
-        Ls.append(L)
-        ws.append(w)
-        qs.append(q)
-    _, w0 = lw(x0_of(z), s0, cp)
-    Q = []
-    prev_q, prev_w = ca.MX.zeros(NQ), w0
-    for q, w in zip(qs, ws):
-        Q.append(q - prev_q + h / 2 * (w - prev_w))
-        prev_q, prev_w = q, w
-    return ca.horzcat(*Ls), ca.horzcat(*Q), k_sym, k_val
+    the ``Lf`` and ``Q`` outputs of :func:`formopt.nlp.segments.chain`. ``order`` 0: plain
+    values (k_sym, k_val None); 1 and 2: exact to that order at z = zbar, written with the symbol
+    k_sym of the kernel outputs whose value is k_val (:class:`Chain`)."""
+    ch = Chain(maps, z, zbar, order, p, cp)
+    st = ch.start(x0_of)
+    _, w0 = ch.lvlh(st, s0)
+    _, samples = ch.run(st, s0, h, n_steps, ends)
+    L = ca.horzcat(*[samples[int(e)][0] for e in ends])
+    Q = quadratures(w0, samples, ends, h)
+    if not order:
+        return L, Q, None, None
+    return L, Q, ca.vertcat(*ch.k_syms), ca.vertcat(*ch.k_vals)
 
 
 def derivative_functions(x, p, zbar, aux1: tuple, aux2: tuple | None, name: str) -> dict:
@@ -248,7 +346,8 @@ def derivative_functions(x, p, zbar, aux1: tuple, aux2: tuple | None, name: str)
     order-2 ones. The auxiliary NLPs take (zbar, k, p) as parameters, so CasADi differentiates only their
     algebra; each returned Function evaluates the kernel at zbar = x and calls the auxiliary's
     derivative Function there."""
-    opts = {"ipopt": {"print_level": 0, "sb": "yes"}, "print_time": False}
+    # the auxiliary NLPs are algebra only (the kernel outputs are their parameters): expanded to SX
+    opts = {"ipopt": {"print_level": 0, "sb": "yes"}, "print_time": False, "expand": True}
     xs = ca.MX.sym("x", x.sparsity())
     ps = ca.MX.sym("p", p.sparsity())
     out = {}
@@ -271,5 +370,5 @@ def derivative_functions(x, p, zbar, aux1: tuple, aux2: tuple | None, name: str)
     return out
 
 
-__all__ = ["available", "step_kernel", "compiled_kernel", "sampled", "derivative_functions", "deputy_rows",
+__all__ = ["available", "step_kernel", "compiled_kernel", "sampled", "Chain", "State", "quadratures", "derivative_functions", "deputy_rows",
            "pairs", "KERNEL_FLAGS", "MAX_DIRECTIONS"]
