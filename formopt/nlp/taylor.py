@@ -5,7 +5,8 @@ maps are what an Ipopt solve waits for: the Hessian of the Lagrangian of the tru
 costs ~20x a forward pass on the MX virtual machine, and expanded to SX it costs seconds of build
 that grow with the steps (and its C is too large to compile). This module computes the same exact
 derivatives of the same discrete map a cheaper way, for NLPs whose integrated part depends on a
-few decisions z (single shooting: nz <= 6 free components of the deputy's initial state):
+few decisions z (nz <= MAX_DIRECTIONS = 6: the free components of a shooting NLP's initial
+state, the impulses of a keeping NLP with up to two):
 
 1. **Kernel.** One RK4 step of the model, carrying forward the first- and second-order
    sensitivities of the deputy's part of the state and of the left-point quadrature sums
@@ -16,9 +17,10 @@ few decisions z (single shooting: nz <= 6 free components of the deputy's initia
 
    (variational equations of the discrete map, to second order). The chief's rows carry no
    sensitivities: no decision moves the chief. One SX Function per (model structure, nz, order),
-   common subexpressions eliminated, compiled to C once per machine by :mod:`formopt.jit` (cached
-   on disk by its source, so a second process loads it in milliseconds) and called over the steps
-   by one ``mapaccum``.
+   common subexpressions eliminated, compiled to C once per machine by :mod:`formopt.jit` (on
+   disk, keyed by :func:`kernel_key`: the serialized rhs and LVLH map and the kernel's code, so a
+   second process loads it in milliseconds without building it) and called over the steps by one
+   ``mapaccum``.
 2. **Taylor composition.** For z-bar a copy of the decisions, every sampled quantity Y is written
    as its Taylor polynomial about z-bar, Y(z-bar) + S1 (z - z-bar) + 1/2 (z - z-bar)^T S2 (z - z-bar),
    with the kernel evaluated at z-bar. Any function G(z, Y) built from these polynomials (the
@@ -29,6 +31,11 @@ few decisions z (single shooting: nz <= 6 free components of the deputy's initia
    are constants to it), the exact ``grad_f``, ``jac_g`` and ``hess_lag`` of the real NLP when
    called with z-bar = z; :func:`derivative_functions` wraps them so, and :class:`formopt.nlp.ipopt.NLPSolver`
    hands them to nlpsol (which then generates no derivatives of its own).
+
+3. **Chains with jumps** (:class:`Chain`): a trajectory is a start state, stretches of RK4
+   (:meth:`Chain.run`, with samples) and algebraic jumps (:meth:`Chain.jump`: impulses), the
+   jump's value and derivatives at z-bar computed from the previous stretch's kernel outputs by
+   a small SX Function; :mod:`formopt.nlp.dynamics` offers it to the impulsive transcription.
 
 The values f and g Ipopt sees come from the order-0 kernel (the plain RK4 map, compiled); the
 Jacobian from the order-1 kernel, the Hessian from the order-2 one. They are the derivatives of
@@ -41,7 +48,7 @@ CasADi's derivatives (on the virtual machine the kernel is no faster than expand
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
+import inspect
 from typing import Callable, Sequence
 
 import casadi as ca
@@ -51,8 +58,6 @@ from .. import jit
 from ..cache import register
 from .lvlh_sx import ModelMaps
 from .segments import lvlh_weights, weighted_rows
-
-_SOURCE = Path(__file__).read_text()
 
 _CACHE = register("chain")
 NQ = 4  # quadrature rows: (dt/ds) (x, y, z^2, 1)
@@ -137,10 +142,11 @@ def step_kernel(maps: ModelMaps, nz: int, order: int) -> ca.Function:
 def kernel_key(maps: ModelMaps, nz: int, order: int) -> str:
     """Everything the step kernel's C depends on, without building it: the model's right-hand
     side and LVLH / quadrature map (serialized SX, so baked-in constants such as the TH scale
-    count), which rows are the chief's, nz, the order and the code that writes the kernel (this
-    module's source)."""
+    count), which rows are the chief's, nz, the order and the code that writes the kernel
+    (step_kernel, _rk4_step, pairs: an edit elsewhere in this module keeps the libraries)."""
+    code = "".join(inspect.getsource(f) for f in (_rk4_step, step_kernel, pairs))
     parts = [maps.model.rhs.serialize(), lvlh_weights(maps).serialize(), repr(deputy_rows(maps)),
-             f"nz={int(nz)} order={int(order)}", _SOURCE]
+             f"nz={int(nz)} order={int(order)}", code]
     return "\0".join(parts)
 
 
