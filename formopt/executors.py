@@ -190,6 +190,12 @@ class LocalPool:
 
 
 CHUNK_TASKS_PER_WORKER = 8  # Dask: about this many tasks per worker (load balance vs per-task cost)
+# A LocalCluster's workers run one case after another on cores they share with nothing else: the
+# sampling profiler (every 10 ms, it takes the GIL), the 20 ms event-loop tick and the 100 ms
+# memory monitor cost 7-10 % of a 15 ms shooting case (measured: 2 x 200 cases, 3.88-4.16 s with
+# Dask's defaults, 3.58-3.87 s with these, 3.73-3.76 s on a multiprocessing pool).
+QUIET_WORKERS = {"distributed.worker.profile.enabled": False, "distributed.admin.tick.interval": "1s",
+                 "distributed.worker.memory.monitor-interval": "1s", "distributed.admin.system-monitor.interval": "5s"}
 
 
 class DaskExecutor:
@@ -210,9 +216,12 @@ class DaskExecutor:
         self._as_completed = as_completed
         self.cluster = None
         if scheduler == "local":
+            import dask
+
             n = max(1, int(workers or os.cpu_count() or 1))
-            self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                                        silence_logs=logging.ERROR)
+            with dask.config.set(QUIET_WORKERS):  # our own cluster: its workers without the sampling profiler
+                self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                                            silence_logs=logging.ERROR)
             self.client = Client(self.cluster)
             self.where = f"Dask LocalCluster, {n} worker processes"
         else:
