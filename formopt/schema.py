@@ -1,7 +1,10 @@
 """The YAML problem schema as data: every field, its unit, default and allowed values.
 
 ``FIELDS`` is the single description the reference page ``docs/schema.md`` is generated from
-(``python -m formopt.schema > docs/schema.md``); ``tests/test_schema.py`` checks that the page
+(``python -m formopt.schema > docs/schema.md``): the problem's own fields here, the ``design``
+section's declared beside their parsers (:func:`formopt.design.spec.design_fields`: the common
+rows of ``formopt.design.spec.SCHEMA``, then each registered problem type's module ``SCHEMA``,
+so a new type's fields reach the schema and the page from its own module); ``tests/test_schema.py`` checks that the page
 is up to date and that the set of fields here equals the set the parsers accept (it records
 every allowed-key set the validators of ``formopt.problem`` and ``formopt.design`` use). The
 enums come from the code's own registries: models, corrections, problem types.
@@ -9,48 +12,25 @@ Path syntax: ``a.b`` nested key, ``a[]`` list items, ``a.<name>`` a mapping keye
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-
-from .constants import (LIMITS, MAX_HORIZON_ORBITS, MAX_IMPULSES, MAX_ORBITS, MAX_SAMPLES_PER_ORBIT, MAX_SCP_HORIZON_ORBITS,
-                        MAX_STEPS_PER_ORBIT)
+from .constants import LIMITS, MAX_ORBITS, MAX_SAMPLES_PER_ORBIT
+from .fields import STATE, F, Field
 
 
 def _names(kind: str) -> str:
-    """The enum of a field, from the one list the code uses (models, corrections)."""
-    if kind == "models":
-        from .models import MODEL_NAMES
+    """The enum of a field, from the one list the code uses (the model registry)."""
+    from .models import MODEL_NAMES
 
-        return " | ".join(MODEL_NAMES)
-    from .corrections import METHODS
-
-    return " | ".join(METHODS)
+    return " | ".join(MODEL_NAMES)
 
 
-def _design_types() -> str:
-    """The ``design.type`` enum, from the problem-type registry (formopt.design.registry)."""
-    from .design.registry import TYPES
+def _design_fields() -> tuple:
+    """The design section's rows, declared beside their parsers (formopt.design.spec.design_fields:
+    the common fields, then every registered problem type's own)."""
+    from .design.spec import design_fields
 
-    return " | ".join(TYPES)
-
-
-def _warm_defaults() -> str:
-    """The default warm start of every model, from the one table the code uses."""
-    from .models import DEFAULT_WARM_START
-
-    return ", ".join(f"{m}: {w}" for m, w in DEFAULT_WARM_START.items())
+    return design_fields()
 
 
-@dataclass(frozen=True)
-class Field:
-    path: str
-    unit: str
-    default: str
-    allowed: str
-    description: str
-
-
-F = Field
-STATE = "[3] numbers"
 FIELDS: tuple[Field, ...] = (
     F("name", "-", "(required)", "non-empty string", "problem name, used in outputs"),
     F("description", "-", "''", "string", "free text shown by `formopt list` and in summary.md"),
@@ -115,117 +95,7 @@ FIELDS: tuple[Field, ...] = (
     F("propagate.samples", "per orbit", "200", f"integer in [4, {MAX_SAMPLES_PER_ORBIT}]", "output samples per chief orbit"),
     F("correct", "-", "-", "mapping", "reserved for per-problem correction settings (kept as given)"),
     F("report", "-", "-", "mapping", "reserved for report settings (kept as given)"),
-    F("design", "-", "-", "mapping", "what `formopt solve` / `compare` do (formopt/design/)"),
-    F("design.type", "-", "(required)", _design_types(), "problem type (formopt/design/registry.py)"),
-    F("design.description", "-", "''", "string", "free text"),
-    F("design.model", "-", "truth", _names("models"), "model of the NLP"),
-    F("design.warm_start", "-", "per model (measured, notes/warm_start.md): " + _warm_defaults(),
-      _names("methods") + " | none", "initial guess of the NLP"),
-    F("design.horizon_orbits", "chief orbits", "shooting: 1 (Keplerian) / 2 (J2); else required",
-      f"> 0, <= {MAX_HORIZON_ORBITS:g} (whole for shooting); x steps_per_orbit <= MAX_NLP_STEPS; keeping on the scp "
-      f"engine <= {MAX_SCP_HORIZON_ORBITS:g}, x steps_per_orbit <= MAX_SCP_STEPS", "horizon"),
-    F("design.horizon_days", "days", "-", "> 0 (keeping only; not with horizon_orbits)",
-      "keeping horizon in days (86400 s), converted to chief orbits (osculating period at the epoch)"),
-    F("design.engine", "-", "auto", "auto | full_nlp | scp",
-      "keeping: full_nlp = RK4 inside one Ipopt NLP (formopt.nlp.keeping; free times, joint deputies); scp = "
-      "sequential linearization, cost linear in the horizon (formopt.nlp.keeping_scp); auto = scp for a periodic "
-      "schedule, a horizon > 20 orbits, design.safety, reference nominal or size_fraction, else full_nlp"),
-    F("design.safety", "-", "none", "mapping", "keeping (scp): passive safety"),
-    F("design.safety.min_rn_separation_km", "km", "(required)", "> 0",
-      "minimum distance from the chief in the radial / cross-track plane at every box sample (e/i-vector "
-      "separation; linearized about each iterate, checked again in truth)"),
-    F("design.mode", "-", "plan", "plan | receding",
-      "keeping: plan = one plan over the horizon; receding = plan over receding.plan_orbits, execute "
-      "receding.execute_orbits in truth with execution errors, navigate, replan, to the horizon (formopt.design.receding)"),
-    F("design.receding", "-", "(required with mode receding)", "mapping", "keeping, mode receding: the closed loop and its "
-      "Monte Carlo runs (on the sweep executors: `formopt solve --workers N`, `--scheduler`)"),
-    F("design.receding.plan_orbits", "chief orbits", "(required)", ">= 2 impulse intervals of a periodic schedule",
-      "length of each plan (the scp engine over the schedule's impulses in the window)"),
-    F("design.receding.execute_orbits", "chief orbits", "(required)", "> 0, <= plan_orbits",
-      "part of each plan executed before replanning"),
-    F("design.receding.runs", "-", "1", "integer in [1, 10000]", "Monte Carlo runs (one when every error is zero)"),
-    F("design.receding.seed", "-", "0", "integer >= 0", "run r of deputy d draws from numpy default_rng([seed, r, d])"),
-    F("design.receding.violation_cost_mps_per_m", "m/s per m", "1", "> 0",
-      "the soft box: Δv a plan may spend per metre of box violation per sample (an exact penalty above the box "
-      "multipliers: with zero errors the plans are the hard box's)"),
-    F("design.receding.errors", "-", "all 0", "mapping", "1-sigma Gaussian errors (formopt.design.closed_loop)"),
-    F("design.receding.errors.maneuver_magnitude_pct", "%", "0", ">= 0, < 100", "|dv| scaled by 1 + N(0, pct/100)"),
-    F("design.receding.errors.maneuver_pointing_deg", "deg", "0", ">= 0, <= 90",
-      "dv direction tilted by a 2-D Gaussian of this sigma per transverse axis"),
-    F("design.receding.errors.nav_position_m", "m", "0", ">= 0",
-      "estimated LVLH position error per axis, drawn at every replanning"),
-    F("design.receding.errors.nav_velocity_mmps", "mm/s", "0", ">= 0",
-      "estimated LVLH velocity error per axis, drawn at every replanning"),
-    F("design.solver", "-", "solver_ipopt", "configs/solver_*.yaml name, a path (relative: to the problem file's folder) "
-      "or a mapping {name, options}", "Ipopt settings"),
-    F("design.solver.name", "-", "solver_ipopt", "as design.solver", "the solver config the options override"),
-    F("design.solver.options", "-", "{}", "mapping of Ipopt options (name: number or string)",
-      "Ipopt options over the config's ipopt block"),
-    F("design.free", "-", "[vx, vy, vz]", "list from x, y, z, vx, vy, vz", "shooting: components of the initial state to change"),
-    F("design.objective", "-", "geometry", "geometry | insertion_dv", "shooting objective"),
-    F("design.weights", "-", "1 (scaled)", "[6] positive numbers", "shooting geometry-objective weights"),
-    F("design.secular", "-", "[along_track]", "list from along_track, radial, cross_track", "J2 shooting: secular terms zeroed"),
-    F("design.closure", "-", "along_track", "along_track | full", "Keplerian shooting closure"),
-    F("design.transcription", "-", "single", "single | multiple", "shooting transcription"),
-    F("design.integrator", "-", "rk4", "rk4 | cvodes", "single-shooting integrator"),
-    F("design.nodes_per_orbit", "-", "1", "integer dividing steps_per_orbit", "multiple shooting nodes"),
-    F("design.steps_per_orbit", "-", "per model", f"integer in [8, {MAX_STEPS_PER_ORBIT}]", "RK4 steps per orbit inside the NLP"),
-    F("design.impulses", "-", "(required for keeping / reconfiguration)", "mapping", "impulse plan"),
-    F("design.impulses.count", "-", "(required)", f"integer in [1, {MAX_IMPULSES}]", "number of impulses"),
-    F("design.impulses.times_orbits", "chief orbits", "-", "[count] non-decreasing numbers in [0, horizon]", "fixed times"),
-    F("design.impulses.free_times", "-", "false", "bool", "times are decision variables"),
-    F("design.impulses.window_orbits", "chief orbits", "[0, horizon]", "[t_min, t_max]", "free-time window"),
-    F("design.impulses.min_gap_orbits", "chief orbits", "0", ">= 0", "minimum spacing of free times"),
-    F("design.impulses.every_orbits", "chief orbits", "-", "> 0 (fractions allowed: 0.5 = two phases per orbit); not "
-      "with count / times_orbits / free_times", "periodic schedule: impulses at offset, offset + every, ... < horizon"),
-    F("design.impulses.offset_orbits", "chief orbits", "0", ">= 0, < horizon", "time of the first periodic impulse"),
-    F("design.impulses.unit", "-", "osculating", "osculating | draconitic",
-      "orbit of every_orbits / offset_orbits: the osculating period at the epoch, or the chief's mean "
-      "argument-of-latitude period in J2 truth (burns that keep their argument of latitude over the mission)"),
-    F("design.requirement", "-", "(required for keeping)", "mapping", "keeping requirement"),
-    F("design.requirement.type", "-", "(required)", "energy_match | no_drift | box", "requirement type"),
-    F("design.requirement.tolerance_km", "km", "(required for box, or size_fraction)",
-      "> 0, or a mapping {radial, along_track, cross_track}",
-      "box half-size: a number bounds the 3-D distance |r - r_ref|, the mapping each LVLH axis. A per-axis box "
-      "needs at least two manoeuvre phases per orbit: an impulse leaves the radial and cross-track position at its "
-      "own phase one orbit later unchanged, and J2 moves the radial position ~1 m per orbit in LEO (refused with "
-      "every_orbits a whole number); two phases half an orbit apart leave the cross-track position at those phases "
-      "unchanged too (sin(n T/2) = 0): put them away from the nodes when J2 drifts the node (an inclination "
-      "difference near polar orbits)"),
-    F("design.requirement.tolerance_km.radial", "km", "(required)", "> 0", "radial (x) half-size"),
-    F("design.requirement.tolerance_km.along_track", "km", "(required)", "> 0", "along-track (y) half-size"),
-    F("design.requirement.tolerance_km.cross_track", "km", "(required)", "> 0", "cross-track (z) half-size"),
-    F("design.requirement.size_fraction", "-", "-", "(0, 1], not with tolerance_km (scp engine)",
-      "per-axis half-size = this fraction of each deputy's size (largest |r_ref| over the reference's first orbit)"),
-    F("design.requirement.reference", "-", "target if given, else the given state corrected by the warm start",
-      "nominal | given | target",
-      "box reference: nominal = the deputy's geometry as its periodic curve (HCW-given deputies: the periodic part "
-      "of Ginn Eq. 4.15 through the given state at the chief's mean argument-of-latitude rate in truth; th_geometry: "
-      "the periodic TH orbit at the chief's anomalistic mean motion); given / target = that state coasting"),
-    F("design.requirement.samples_per_orbit", "per orbit", "20", "integer >= 1", "box sampling"),
-    F("design.requirement.from_orbits", "chief orbits", "last impulse (every_orbits: the first)", "0..horizon",
-      "box holds from this time"),
-    F("design.requirement.drift_orbits", "chief orbits", "2", "integer >= 2", "no_drift: orbits of the drift estimate"),
-    F("design.target", "-", "-", "mapping", "reconfiguration / box: target relative orbit at the epoch (one deputy)"),
-    F("design.target.lvlh", "-", "-", "mapping", "LVLH state"),
-    F("design.target.lvlh.r_km", "km", "(required)", STATE, "position"),
-    F("design.target.lvlh.v_kms", "km/s", "(required)", STATE, "velocity"),
-    F("design.targets", "-", "-", "mapping deputy name -> {lvlh}", "per-deputy targets"),
-    F("design.targets.<name>.lvlh", "-", "-", "mapping", "LVLH state"),
-    F("design.targets.<name>.lvlh.r_km", "km", "(required)", STATE, "position"),
-    F("design.targets.<name>.lvlh.v_kms", "km/s", "(required)", STATE, "velocity"),
-    F("design.max_dv_mps", "m/s", "none", "> 0", "per-impulse bound"),
-    F("design.epigraph", "-", "sqrt", "sqrt | square", "smooth form of the impulse norms"),
-    F("design.joint", "-", "false", "bool", "solve all deputies in one NLP"),
-    F("design.min_separation_km", "km", "none", ">= 0", "joint: minimum distance between every pair at sampled times"),
-    F("design.separation_samples_per_orbit", "per orbit", "20", "integer >= 1", "separation sampling"),
-    F("design.length_km", "km", "formation size", "> 0", "scale of the NLP variables and tolerances"),
-    F("design.verify_orbits", "chief orbits", "max(10, horizon)", f">= 2, <= {MAX_ORBITS:g}", "shooting: truth re-propagation span"),
-    F("design.truth_check", "-", "-", "mapping", "pass criteria of the truth verification"),
-    F("design.truth_check.drift_m_per_orbit", "m/orbit", "0.1 x L[km]", "> 0", "allowed secular drift"),
-    F("design.truth_check.position_km", "km", "1e-3 x L", "> 0", "allowed closure / target position error"),
-    F("design.compare_warm_start", "-", "true", "bool", "shooting: also solve from the given (uncorrected) state"),
-)
+) + _design_fields()
 
 
 # sweep files (formopt sweep; parsed by formopt.sweep.spec)

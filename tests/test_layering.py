@@ -30,7 +30,7 @@ LAYERS = [
     ("formopt.models", 1),
     ("formopt.constants", 0), ("formopt.elements", 0), ("formopt.frames", 0), ("formopt.io", 0), ("formopt.cache", 0),
     ("formopt.meanelements", 0), ("formopt.roe", 0), ("formopt.limits", 0), ("formopt.results", 0),
-    ("formopt.jit", 0), ("formopt.progress", 0), ("formopt.executors", 0),
+    ("formopt.jit", 0), ("formopt.progress", 0), ("formopt.executors", 0), ("formopt.fields", 0),
     ("formopt", 0),  # the package itself: __version__ only
 ]
 

@@ -24,6 +24,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ..io import short
+from ..fields import F
 from ..problem import Problem
 from .references import AXES, Reference, box_error_envelope, scp_flow, size_of
 
@@ -32,6 +33,29 @@ SOFT_PER_KM = 1.0      # default violation cost: km/s of Δv per km of box viola
 FLY_SAMPLES_PER_ORBIT = 100
 MAX_RUNS = 10000
 KEYS = {"plan_orbits", "execute_orbits", "runs", "seed", "errors", "violation_cost_mps_per_m"}   # design.receding
+
+# the schema rows of design.receding (keeping's mode receding; keeping.SCHEMA includes them)
+SCHEMA: tuple = (
+    F("design.receding", "-", "(required with mode receding)", "mapping", "keeping, mode receding: the closed loop and its "
+      "Monte Carlo runs (on the sweep executors: `formopt solve --workers N`, `--scheduler`)"),
+    F("design.receding.plan_orbits", "chief orbits", "(required)", ">= 2 impulse intervals of a periodic schedule",
+      "length of each plan (the scp engine over the schedule's impulses in the window)"),
+    F("design.receding.execute_orbits", "chief orbits", "(required)", "> 0, <= plan_orbits",
+      "part of each plan executed before replanning"),
+    F("design.receding.runs", "-", "1", "integer in [1, 10000]", "Monte Carlo runs (one when every error is zero)"),
+    F("design.receding.seed", "-", "0", "integer >= 0", "run r of deputy d draws from numpy default_rng([seed, r, d])"),
+    F("design.receding.violation_cost_mps_per_m", "m/s per m", "1", "> 0",
+      "the soft box: Δv a plan may spend per metre of box violation per sample (an exact penalty above the box "
+      "multipliers: with zero errors the plans are the hard box's)"),
+    F("design.receding.errors", "-", "all 0", "mapping", "1-sigma Gaussian errors (formopt.design.closed_loop)"),
+    F("design.receding.errors.maneuver_magnitude_pct", "%", "0", ">= 0, < 100", "|dv| scaled by 1 + N(0, pct/100)"),
+    F("design.receding.errors.maneuver_pointing_deg", "deg", "0", ">= 0, <= 90",
+      "dv direction tilted by a 2-D Gaussian of this sigma per transverse axis"),
+    F("design.receding.errors.nav_position_m", "m", "0", ">= 0",
+      "estimated LVLH position error per axis, drawn at every replanning"),
+    F("design.receding.errors.nav_velocity_mmps", "mm/s", "0", ">= 0",
+      "estimated LVLH velocity error per axis, drawn at every replanning"),
+)
 MODES = ("plan", "receding")                                         # design.mode
 
 @dataclass(frozen=True)

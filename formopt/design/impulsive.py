@@ -17,6 +17,7 @@ from typing import Optional
 import numpy as np
 
 from ..constants import MAX_IMPULSES, MAX_SCP_IMPULSES
+from ..fields import STATE, F
 from ..io import short
 from ..nlp.ipopt import build_count
 from ..nlp.keeping import ImpulsePlan, impulsive_solver
@@ -27,6 +28,32 @@ from .spec import lvlh_block
 from .truth import truth_flight, unverified
 
 KEYS = {"impulses", "target", "targets", "max_dv_mps", "epigraph"}
+
+# the schema rows of the impulsive core's design fields (keeping and reconfiguration include them)
+SCHEMA: tuple = (
+    F("design.impulses", "-", "(required for keeping / reconfiguration)", "mapping", "impulse plan"),
+    F("design.impulses.count", "-", "(required)", f"integer in [1, {MAX_IMPULSES}]", "number of impulses"),
+    F("design.impulses.times_orbits", "chief orbits", "-", "[count] non-decreasing numbers in [0, horizon]", "fixed times"),
+    F("design.impulses.free_times", "-", "false", "bool", "times are decision variables"),
+    F("design.impulses.window_orbits", "chief orbits", "[0, horizon]", "[t_min, t_max]", "free-time window"),
+    F("design.impulses.min_gap_orbits", "chief orbits", "0", ">= 0", "minimum spacing of free times"),
+    F("design.impulses.every_orbits", "chief orbits", "-", "> 0 (fractions allowed: 0.5 = two phases per orbit); not "
+      "with count / times_orbits / free_times", "periodic schedule: impulses at offset, offset + every, ... < horizon"),
+    F("design.impulses.offset_orbits", "chief orbits", "0", ">= 0, < horizon", "time of the first periodic impulse"),
+    F("design.impulses.unit", "-", "osculating", "osculating | draconitic",
+      "orbit of every_orbits / offset_orbits: the osculating period at the epoch, or the chief's mean "
+      "argument-of-latitude period in J2 truth (burns that keep their argument of latitude over the mission)"),
+    F("design.target", "-", "-", "mapping", "reconfiguration / box: target relative orbit at the epoch (one deputy)"),
+    F("design.target.lvlh", "-", "-", "mapping", "LVLH state"),
+    F("design.target.lvlh.r_km", "km", "(required)", STATE, "position"),
+    F("design.target.lvlh.v_kms", "km/s", "(required)", STATE, "velocity"),
+    F("design.targets", "-", "-", "mapping deputy name -> {lvlh}", "per-deputy targets"),
+    F("design.targets.<name>.lvlh", "-", "-", "mapping", "LVLH state"),
+    F("design.targets.<name>.lvlh.r_km", "km", "(required)", STATE, "position"),
+    F("design.targets.<name>.lvlh.v_kms", "km/s", "(required)", STATE, "velocity"),
+    F("design.max_dv_mps", "m/s", "none", "> 0", "per-impulse bound"),
+    F("design.epigraph", "-", "sqrt", "sqrt | square", "smooth form of the impulse norms"),
+)
 SHOOTING_ONLY = ("free", "objective", "weights", "secular", "closure", "integrator", "nodes_per_orbit", "compare_warm_start")
 
 

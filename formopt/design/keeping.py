@@ -17,12 +17,14 @@ from __future__ import annotations
 import sys
 import numpy as np
 
+from ..fields import F
 from ..constants import MAX_HORIZON_ORBITS, MAX_IMPULSES, MAX_NLP_STEPS, MAX_STEPS_PER_ORBIT
 from ..models import MODEL_NAMES, get_model
 from ..nlp.keeping import ImpulsePlan, Requirement, impulsive_solver
 from ..io import short
 from ..problem import Problem
 from . import impulsive
+from . import closed_loop
 from .closed_loop import parse_receding
 from .common import deputy_periapsis_times, warm_state
 from .references import AXES, REFERENCE_SAMPLES_PER_ORBIT, box_error_envelope, deputy_reference, scp_flow, size_of
@@ -30,6 +32,45 @@ from .results import AlternativeDesign, Impulse
 from .truth import truth_flight, unverified
 
 KEYS = impulsive.KEYS | {"requirement", "engine", "safety", "mode", "receding"}
+
+# the schema rows of keeping's design fields: the impulsive core's, its own, then the receding mode's
+SCHEMA: tuple = impulsive.SCHEMA + (
+    F("design.engine", "-", "auto", "auto | full_nlp | scp",
+      "keeping: full_nlp = RK4 inside one Ipopt NLP (formopt.nlp.keeping; free times, joint deputies); scp = "
+      "sequential linearization, cost linear in the horizon (formopt.nlp.keeping_scp); auto = scp for a periodic "
+      "schedule, a horizon > 20 orbits, design.safety, reference nominal or size_fraction, else full_nlp"),
+    F("design.safety", "-", "none", "mapping", "keeping (scp): passive safety"),
+    F("design.safety.min_rn_separation_km", "km", "(required)", "> 0",
+      "minimum distance from the chief in the radial / cross-track plane at every box sample (e/i-vector "
+      "separation; linearized about each iterate, checked again in truth)"),
+    F("design.mode", "-", "plan", "plan | receding",
+      "keeping: plan = one plan over the horizon; receding = plan over receding.plan_orbits, execute "
+      "receding.execute_orbits in truth with execution errors, navigate, replan, to the horizon (formopt.design.receding)"),
+    F("design.requirement", "-", "(required for keeping)", "mapping", "keeping requirement"),
+    F("design.requirement.type", "-", "(required)", "energy_match | no_drift | box", "requirement type"),
+    F("design.requirement.tolerance_km", "km", "(required for box, or size_fraction)",
+      "> 0, or a mapping {radial, along_track, cross_track}",
+      "box half-size: a number bounds the 3-D distance |r - r_ref|, the mapping each LVLH axis. A per-axis box "
+      "needs at least two manoeuvre phases per orbit: an impulse leaves the radial and cross-track position at its "
+      "own phase one orbit later unchanged, and J2 moves the radial position ~1 m per orbit in LEO (refused with "
+      "every_orbits a whole number); two phases half an orbit apart leave the cross-track position at those phases "
+      "unchanged too (sin(n T/2) = 0): put them away from the nodes when J2 drifts the node (an inclination "
+      "difference near polar orbits)"),
+    F("design.requirement.tolerance_km.radial", "km", "(required)", "> 0", "radial (x) half-size"),
+    F("design.requirement.tolerance_km.along_track", "km", "(required)", "> 0", "along-track (y) half-size"),
+    F("design.requirement.tolerance_km.cross_track", "km", "(required)", "> 0", "cross-track (z) half-size"),
+    F("design.requirement.size_fraction", "-", "-", "(0, 1], not with tolerance_km (scp engine)",
+      "per-axis half-size = this fraction of each deputy's size (largest |r_ref| over the reference's first orbit)"),
+    F("design.requirement.reference", "-", "target if given, else the given state corrected by the warm start",
+      "nominal | given | target",
+      "box reference: nominal = the deputy's geometry as its periodic curve (HCW-given deputies: the periodic part "
+      "of Ginn Eq. 4.15 through the given state at the chief's mean argument-of-latitude rate in truth; th_geometry: "
+      "the periodic TH orbit at the chief's anomalistic mean motion); given / target = that state coasting"),
+    F("design.requirement.samples_per_orbit", "per orbit", "20", "integer >= 1", "box sampling"),
+    F("design.requirement.from_orbits", "chief orbits", "last impulse (every_orbits: the first)", "0..horizon",
+      "box holds from this time"),
+    F("design.requirement.drift_orbits", "chief orbits", "2", "integer >= 2", "no_drift: orbits of the drift estimate"),
+) + closed_loop.SCHEMA
 REQUIREMENTS = ("energy_match", "no_drift", "box")
 REFERENCES = ("nominal", "given", "target")
 ENGINES = ("auto", "full_nlp", "scp")

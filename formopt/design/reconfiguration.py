@@ -19,6 +19,7 @@ from . import impulsive
 from .results import AlternativeDesign, Impulse
 
 KEYS = set(impulsive.KEYS)
+SCHEMA = impulsive.SCHEMA  # the impulsive core's design fields (formopt.schema)
 analytical_methods_apply = False  # no single-impulse analytical method: the two-impulse design is the analytical one
 default_horizon = impulsive.default_horizon
 

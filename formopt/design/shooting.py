@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..constants import MAX_ORBITS, MAX_STEPS_PER_ORBIT
+from ..fields import F
 from ..io import short
 from ..nlp.ipopt import build_count
 from ..nlp.shooting import FREE_NAMES, SECULAR_TERMS, shooting_solver
@@ -56,6 +57,19 @@ def _remember(nlp, k: int, analytical: np.ndarray, optimum: np.ndarray, L: float
 
 KEYS = {"free", "objective", "weights", "secular", "closure", "integrator", "nodes_per_orbit", "verify_orbits",
         "compare_warm_start"}
+
+# the schema rows of this type's own design fields (formopt.schema, docs/schema.md)
+SCHEMA: tuple = (
+    F("design.free", "-", "[vx, vy, vz]", "list from x, y, z, vx, vy, vz", "shooting: components of the initial state to change"),
+    F("design.objective", "-", "geometry", "geometry | insertion_dv", "shooting objective"),
+    F("design.weights", "-", "1 (scaled)", "[6] positive numbers", "shooting geometry-objective weights"),
+    F("design.secular", "-", "[along_track]", "list from along_track, radial, cross_track", "J2 shooting: secular terms zeroed"),
+    F("design.closure", "-", "along_track", "along_track | full", "Keplerian shooting closure"),
+    F("design.integrator", "-", "rk4", "rk4 | cvodes", "single-shooting integrator"),
+    F("design.nodes_per_orbit", "-", "1", "integer dividing steps_per_orbit", "multiple shooting nodes"),
+    F("design.verify_orbits", "chief orbits", "max(10, horizon)", f">= 2, <= {MAX_ORBITS:g}", "shooting: truth re-propagation span"),
+    F("design.compare_warm_start", "-", "true", "bool", "shooting: also solve from the given (uncorrected) state"),
+)
 analytical_methods_apply = True
 
 

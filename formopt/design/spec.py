@@ -20,6 +20,7 @@ import numpy as np
 
 from ..constants import (MAX_HORIZON_ORBITS, MAX_NLP_STEPS, MAX_SCP_HORIZON_ORBITS, MAX_SCP_STEPS, MAX_STEPS_PER_ORBIT,
                          ConfigError)
+from ..fields import F
 from ..io import load_yaml, short
 from ..models import DEFAULT_WARM_START, MODEL_NAMES, get_model
 from ..nlp.ipopt import DEFAULT_SOLVER, check_ipopt_options, inline_solver_name, load_solver_config
@@ -41,6 +42,48 @@ def _warm_start_methods() -> tuple:
 WARM_START_METHODS = _warm_start_methods()  # formopt.corrections.METHODS: the analytical corrections
 COMMON_KEYS = {"type", "model", "warm_start", "horizon_orbits", "horizon_days", "solver", "transcription", "steps_per_orbit",
                "joint", "min_separation_km", "separation_samples_per_orbit", "length_km", "truth_check", "description"}
+
+
+# the schema rows of the common design fields (formopt.schema; each type's own are its module's SCHEMA)
+SCHEMA: tuple = (
+    F("design", "-", "-", "mapping", "what `formopt solve` / `compare` do (formopt/design/)"),
+    F("design.type", "-", "(required)", " | ".join(TYPES), "problem type (formopt/design/registry.py)"),
+    F("design.description", "-", "''", "string", "free text"),
+    F("design.model", "-", "truth", " | ".join(MODEL_NAMES), "model of the NLP"),
+    F("design.warm_start", "-", "per model (measured, notes/warm_start.md): " + ", ".join(f"{m}: {w}" for m, w in DEFAULT_WARM_START.items()),
+      " | ".join(WARM_START_METHODS) + " | none", "initial guess of the NLP"),
+    F("design.horizon_orbits", "chief orbits", "shooting: 1 (Keplerian) / 2 (J2); else required",
+      f"> 0, <= {MAX_HORIZON_ORBITS:g} (whole for shooting); x steps_per_orbit <= MAX_NLP_STEPS; keeping on the scp "
+      f"engine <= {MAX_SCP_HORIZON_ORBITS:g}, x steps_per_orbit <= MAX_SCP_STEPS", "horizon"),
+    F("design.horizon_days", "days", "-", "> 0 (keeping only; not with horizon_orbits)",
+      "keeping horizon in days (86400 s), converted to chief orbits (osculating period at the epoch)"),
+    F("design.solver", "-", "solver_ipopt", "configs/solver_*.yaml name, a path (relative: to the problem file's folder) "
+      "or a mapping {name, options}", "Ipopt settings"),
+    F("design.solver.name", "-", "solver_ipopt", "as design.solver", "the solver config the options override"),
+    F("design.solver.options", "-", "{}", "mapping of Ipopt options (name: number or string)",
+      "Ipopt options over the config's ipopt block"),
+    F("design.transcription", "-", "single", "single | multiple", "shooting transcription"),
+    F("design.steps_per_orbit", "-", "per model", f"integer in [8, {MAX_STEPS_PER_ORBIT}]", "RK4 steps per orbit inside the NLP"),
+    F("design.joint", "-", "false", "bool", "solve all deputies in one NLP"),
+    F("design.min_separation_km", "km", "none", ">= 0", "joint: minimum distance between every pair at sampled times"),
+    F("design.separation_samples_per_orbit", "per orbit", "20", "integer >= 1", "separation sampling"),
+    F("design.length_km", "km", "formation size", "> 0", "scale of the NLP variables and tolerances"),
+    F("design.truth_check", "-", "-", "mapping", "pass criteria of the truth verification"),
+    F("design.truth_check.drift_m_per_orbit", "m/orbit", "0.1 x L[km]", "> 0", "allowed secular drift"),
+    F("design.truth_check.position_km", "km", "1e-3 x L", "> 0", "allowed closure / target position error"),
+)
+
+
+def design_fields() -> tuple:
+    """The schema rows of the design section: the common ones, then each registered type's own
+    (its module's ``SCHEMA``, which includes the fields of the modes and cores it parses), each
+    path once, in registry order."""
+    rows, seen = [], set()
+    for row in SCHEMA + tuple(r for t in TYPES for r in problem_type(t).SCHEMA):
+        if row.path not in seen:
+            seen.add(row.path)
+            rows.append(row)
+    return tuple(rows)
 
 
 def design_keys() -> set:
@@ -334,4 +377,4 @@ def resolved_design(problem: Problem) -> Optional[dict]:
 
 
 __all__ = ["DesignSpec", "TruthCheck", "ParseContext", "DesignCollector", "parse_design", "lvlh_block", "design_keys",
-           "resolved_design", "COMMON_KEYS", "DEFAULT_WARM", "WARM_START_METHODS"]
+           "resolved_design", "COMMON_KEYS", "DEFAULT_WARM", "WARM_START_METHODS", "SCHEMA", "design_fields"]
