@@ -572,7 +572,9 @@ def _run_design(args, command: str) -> int:
         raise ConfigError("design: missing (the problem has no design section to solve)")
     prog = Progress(args.quiet)
     if args.verbose:
-        os.environ["FORMOPT_IPOPT_PRINT_LEVEL"] = "5"
+        from .nlp.ipopt import set_print_level
+
+        set_print_level(5)
     cmp = compare_problem(problem, prog) if command == "compare" else None
     kw = {"workers": args.workers, "scheduler": args.scheduler} if command == "solve" else {}
     res = (cmp["result"] if cmp else solve_problem(problem, prog, **kw)).to_dict()  # compare: + analytical_methods, comparison

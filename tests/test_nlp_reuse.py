@@ -256,3 +256,27 @@ def test_solve_problem_reuses_the_build_across_chiefs():
     z0 = nlp.initial_guess(xg, xa)
     assert np.max(np.abs(z0)) > 0
     assert z0 == pytest.approx((xa - xg)[3:] / (1.0 * p.chief.n), rel=1e-12)
+
+
+def test_print_level_is_an_option_with_its_own_build(monkeypatch, capfd):
+    """Ipopt's verbosity is set by formopt.nlp.ipopt.set_print_level (what `formopt solve -v` calls),
+    the environment variable only as the process default; a verbose solver is a separate build."""
+    monkeypatch.delenv(ipopt.PRINT_LEVEL_ENV, raising=False)
+    x = ipopt.ca.MX.sym("x")
+    try:
+        assert ipopt.print_level() is None
+        monkeypatch.setenv(ipopt.PRINT_LEVEL_ENV, "3")
+        assert ipopt.print_level() == 3
+        ipopt.set_print_level(5)
+        assert ipopt.print_level() == 5   # the call wins over the environment
+        quiet_key = ipopt.cached_solver(("verbosity-test",), lambda: ipopt.NLPSolver(x, (x - 1) ** 2, None))
+        res = quiet_key.solve([0.0])
+        assert res.success and abs(res.x[0] - 1) < 1e-8
+        assert "Ipopt" in capfd.readouterr().out   # print_level 5 prints Ipopt's log
+        ipopt.set_print_level(0)
+        again = ipopt.cached_solver(("verbosity-test",), lambda: ipopt.NLPSolver(x, (x - 1) ** 2, None))
+        assert again is not quiet_key     # another level, another build
+        again.solve([0.0])
+        assert "Ipopt" not in capfd.readouterr().out
+    finally:
+        ipopt.set_print_level(None)

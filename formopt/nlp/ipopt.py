@@ -75,7 +75,22 @@ DERIVATIVE_MODES = ("auto", "casadi", "taylor")
 _SOLVERS = register("nlp")
 _SOLVERS.on_evict = release_memory  # an evicted solver's memory goes back to the OS (malloc_trim)
 _BUILDS = [0]  # nlpsol builds in this process (NLPSolver instances)
-PRINT_LEVEL_ENV = "FORMOPT_IPOPT_PRINT_LEVEL"  # overrides ipopt.print_level when set (CLI --verbose)
+PRINT_LEVEL_ENV = "FORMOPT_IPOPT_PRINT_LEVEL"  # process default of print_level() when set_print_level was not called
+_PRINT_LEVEL: list = [None]
+
+
+def set_print_level(level: Optional[int]) -> None:
+    """Ipopt's print_level for every NLP this process builds from now on, over the solver
+    configs' (``formopt solve -v`` sets 5); None: the configs' own (or ``FORMOPT_IPOPT_PRINT_LEVEL``)."""
+    _PRINT_LEVEL[0] = None if level is None else int(level)
+
+
+def print_level() -> Optional[int]:
+    """The print_level override in force: :func:`set_print_level`'s, else the environment's, else None."""
+    if _PRINT_LEVEL[0] is not None:
+        return _PRINT_LEVEL[0]
+    raw = os.environ.get(PRINT_LEVEL_ENV, "").strip()
+    return int(raw) if raw.lstrip("-").isdigit() else None
 
 
 _MANY_SOLVES = [False]
@@ -302,8 +317,8 @@ class NLPSolver:
         ipopt_opts = dict(cfg.ipopt)
         ipopt_opts.setdefault("print_level", 0)
         ipopt_opts.setdefault("sb", "yes")  # no Ipopt banner on stdout
-        if os.environ.get(PRINT_LEVEL_ENV):  # `formopt solve -v` shows Ipopt's own log
-            ipopt_opts["print_level"] = int(os.environ[PRINT_LEVEL_ENV])
+        if print_level() is not None:  # `formopt solve -v` shows Ipopt's own log
+            ipopt_opts["print_level"] = print_level()
         if options:
             ipopt_opts.update(options)
         opts = {"ipopt": ipopt_opts, "print_time": False, "expand": resolve_expand(cfg.expand) if expand is None else bool(expand),
@@ -406,7 +421,7 @@ class NLPSolver:
 def cached_solver(key, builder) -> NLPSolver:
     """One :class:`NLPSolver` per structural ``key``; ``builder()`` makes it the first time.
     (The print-level override is part of the key: a verbose run gets its own build.)"""
-    key = (key, os.environ.get(PRINT_LEVEL_ENV), _MANY_SOLVES[0])
+    key = (key, print_level(), _MANY_SOLVES[0])
     solver = _SOLVERS.get(key)
     if solver is None:  # (built outside the cache's lock: a build takes seconds)
         solver = builder()
@@ -434,6 +449,6 @@ def cache_size() -> int:
     return len(_SOLVERS)
 
 
-__all__ = ["expect_many_solves", "resolve_expand", "SolverConfig", "load_solver_config", "inline_solver_name", "split_solver_name",
+__all__ = ["set_print_level", "print_level", "expect_many_solves", "resolve_expand", "SolverConfig", "load_solver_config", "inline_solver_name", "split_solver_name",
            "check_ipopt_options", "NLPSolver", "SolveResult", "cached_solver", "clear_cache",
            "set_cache_limit", "build_count", "cache_size", "DEFAULT_SOLVER"]
