@@ -796,7 +796,7 @@ def _lvlh_to_eci_one_chief(chief: Chief, X: np.ndarray, rate: str) -> tuple[np.n
     rho = X[:, :3]
     wxr = np.stack([w[1] * rho[:, 2] - w[2] * rho[:, 1], w[2] * rho[:, 0] - w[0] * rho[:, 2],
                     w[0] * rho[:, 1] - w[1] * rho[:, 0]], axis=1)
-    return chief.r + rho @ C, chief.v + (X[:, 3:] + wxr) @ C
+    return chief.r + _rows_times(rho, C), chief.v + _rows_times(X[:, 3:] + wxr, C)
 
 
 # --------------------------------------------------------------------------- public API

@@ -433,7 +433,7 @@ def _fly_deputy(doc: dict, k: int, chief: Chief, rate: str, orbits: Optional[flo
         elif spec.requirement.type == "box":
             ref = _box_reference(dep, chief, path)
         check = problem_type(doc["type"]).check_flight
-        now = truth_flight(problem, spec, x0, imps, L, check, reference=ref, target=target)
+        now = truth_flight(problem, spec, x0, imps, L, check, reference=ref, target=target, as_stored=False)
         kind = "flight"
     v = DeputyVerification(name=name, kind=kind, passed_stored=truth.get("passed"), passed_recomputed=now.passed,
                            stored_error=(str(truth.get("error")) if truth.get("failed") else None))

@@ -79,10 +79,19 @@ def _shooting_run(problem: Problem, spec, x0, keplerian: bool, L: float) -> Trut
                        integration_error_km=m.get("integration_error_km"), positions=(traj.t, traj.lvlh[:, :3]))
 
 
-def truth_flight(problem: Problem, spec, xg, impulses, L: float, check_flight, reference=None, target=None) -> TruthResult:
+def truth_flight(problem: Problem, spec, xg, impulses, L: float, check_flight, reference=None, target=None,
+                 as_stored: bool = True) -> TruthResult:
     """Impulsive designs: fly impulses [(t_s, dv_kms)] in truth over the horizon; ``check_flight``
-    (the problem type's) evaluates the requirement there."""
-    return guarded(_flight_run, spec, L, spec.type, problem, spec, xg, impulses, L, check_flight, reference, target)
+    (the problem type's) evaluates the requirement there.
+
+    The impulses are flown as the result document stores them (dv in m/s, read back as 1e-3 x
+    the stored value by ``formopt verify``): 1e-3 (1e3 dv) differs from dv in the last bit for
+    some dv, and over a 30-day flight with hundreds of impulses those bits moved the re-flown
+    figures by up to 3e-8 and the round-off-level integration error estimate by 1e-3 (measured,
+    leo_cluster_keeping_30d), so the flight and its re-flight now take the same numbers.
+    ``as_stored=False``: the impulses are already the document's (formopt verify)."""
+    stored = [(float(t), 1e-3 * (1e3 * np.asarray(dv, float)) if as_stored else np.asarray(dv, float)) for t, dv in impulses]
+    return guarded(_flight_run, spec, L, spec.type, problem, spec, xg, stored, L, check_flight, reference, target)
 
 
 def _flight_run(problem: Problem, spec, xg, impulses, L: float, check_flight, reference, target) -> TruthResult:
