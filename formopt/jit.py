@@ -149,32 +149,23 @@ def compiled(fn: ca.Function, flags: Sequence[str] = DEFAULT_FLAGS, enabled: boo
         enabled = jit_enabled()
     if not enabled:
         return fn
-    compiler = find_compiler()
-    if compiler is None:
+    if find_compiler() is None:
         _warn_once("no C compiler found (set CC or install gcc)")
         return fn
-    source = c_source(fn)
-    key = cache_key(source, compiler, flags)
-    loaded = _LOADED.get(key)
-    if loaded is not None:
-        return loaded
-    target = cache_dir() / f"{fn.name()}_{key}.so"
-    try:
-        out = _load_or_build(fn.name(), source, target, compiler, flags)
-    except (OSError, RuntimeError) as exc:
-        _warn_once(f"compiling {fn.name()} failed ({str(exc).splitlines()[0]})")
-        return fn
-    _LOADED[key] = out
-    return out
+    source = c_source(fn)  # keyed by its own C source
+    out = compiled_keyed(fn.name(), source, lambda: fn, flags, source=source, enabled=True)
+    return fn if out is None else out
 
 
-def compiled_keyed(name: str, key_text: str, make, flags: Sequence[str] = DEFAULT_FLAGS) -> Optional[ca.Function]:
+def compiled_keyed(name: str, key_text: str, make, flags: Sequence[str] = DEFAULT_FLAGS,
+                   source: Optional[str] = None, enabled: Optional[bool] = None) -> Optional[ca.Function]:
     """The compiled Function ``name`` whose library is keyed by ``key_text`` (everything the
     generated C depends on, stated by the caller) instead of by its C source, so that a warm load
     neither builds the Function nor generates its C; ``make()`` builds the Function (named
-    ``name``) only when the library must be compiled. None where compiling is off or fails (the
+    ``name``) only when the library must be compiled (``source``: its C, if the caller has it).
+    None where compiling is off (``enabled`` False, or None and ``FORMOPT_JIT`` off) or fails (the
     caller keeps the uncompiled Function)."""
-    if not jit_enabled():
+    if not (jit_enabled() if enabled is None else enabled):
         return None
     compiler = find_compiler()
     if compiler is None:
@@ -185,7 +176,7 @@ def compiled_keyed(name: str, key_text: str, make, flags: Sequence[str] = DEFAUL
         return loaded
     target = cache_dir() / f"{name}_{key}.so"
     try:
-        out = _load_or_build(name, None, target, compiler, flags, make)
+        out = _load_or_build(name, source, target, compiler, flags, make)
     except (OSError, RuntimeError) as exc:
         _warn_once(f"compiling {name} failed ({str(exc).splitlines()[0]})")
         return None
