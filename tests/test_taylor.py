@@ -72,17 +72,23 @@ def test_derivatives_equal_casadi(ginn, model, monkeypatch):
     p = ref.parameters([ginn.deputies[0].lvlh])
     rng = np.random.default_rng(4)
     for _ in range(3):
-        x = rng.normal(size=3) * 0.3
-        lam = rng.normal(size=ref.solver.ng)
-        for name, extra in (("nlp_grad_f", []), ("nlp_jac_g", []), ("nlp_hess_l", [0.7, lam])):
-            a = ref.solver.solver.get_function(name)(x, p, *extra)
-            b = tay.solver.solver.get_function(name)(x, p, *extra)
-            a = a if isinstance(a, (list, tuple)) else [a]
-            b = b if isinstance(b, (list, tuple)) else [b]
-            for u, v in zip(a, b):
-                u, v = np.array(ca.densify(u)), np.array(ca.densify(v))
-                assert u.shape == v.shape
-                assert np.max(np.abs(u - v)) <= 1e-10 * max(np.max(np.abs(u)), 1e-300), name
+        _same_oracles(ref, tay, rng.normal(size=3) * 0.3, p, rng, 1e-10, ("nlp_grad_f", "nlp_jac_g", "nlp_hess_l"))
+
+
+def _same_oracles(ref, tay, x, p, rng, rtol: float, names=("nlp_g", "nlp_grad_f", "nlp_jac_g", "nlp_hess_l")):
+    """The two NLPs' oracle Functions (nlpsol's) give the same outputs at x to rtol of their largest
+    entry (the Hessian with objective factor 0.7 and random multipliers)."""
+    lam = rng.normal(size=ref.solver.ng)
+    for name in names:
+        extra = [0.7, lam] if name == "nlp_hess_l" else []
+        a = ref.solver.solver.get_function(name)(x, p, *extra)
+        b = tay.solver.solver.get_function(name)(x, p, *extra)
+        a = a if isinstance(a, (list, tuple)) else [a]
+        b = b if isinstance(b, (list, tuple)) else [b]
+        for u, v in zip(a, b):
+            u, v = np.array(ca.densify(u)), np.array(ca.densify(v))
+            assert u.shape == v.shape
+            assert np.max(np.abs(u - v)) <= rtol * max(np.max(np.abs(u)), 1e-300), (name, np.max(np.abs(u - v)))
 
 
 def _same_solutions(ref, tay, states):
@@ -205,17 +211,7 @@ def test_impulsive_derivatives_equal_casadi(ginn, monkeypatch, case):
     rng = np.random.default_rng(7)
     nx = int(ref._x.numel())
     for _ in range(2):
-        x = rng.normal(size=nx) * 0.5
-        lam = rng.normal(size=ref.solver.ng)
-        for name, extra in (("nlp_g", []), ("nlp_grad_f", []), ("nlp_jac_g", []), ("nlp_hess_l", [0.7, lam])):
-            a = ref.solver.solver.get_function(name)(x, p, *extra)
-            b = tay.solver.solver.get_function(name)(x, p, *extra)
-            a = a if isinstance(a, (list, tuple)) else [a]
-            b = b if isinstance(b, (list, tuple)) else [b]
-            for u, v in zip(a, b):
-                u, v = np.array(ca.densify(u)), np.array(ca.densify(v))
-                assert u.shape == v.shape
-                assert np.max(np.abs(u - v)) <= 1e-9 * max(np.max(np.abs(u)), 1e-300), (name, np.max(np.abs(u - v)))
+        _same_oracles(ref, tay, rng.normal(size=nx) * 0.5, p, rng, 1e-9)
 
 
 @needs_cc
